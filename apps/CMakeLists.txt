@@ -3,7 +3,8 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # The report viewer (report/: three.js and uPlot, bundled by esbuild) is embedded when its npm packages are
 # installed (scripts/install-deps does it); without them `riskspace report` says how to get it.
-option(RISKSPACE_REPORT_VIEWER "Bundle the report viewer (needs report/node_modules)" OFF)
+option(RISKSPACE_REPORT_VIEWER "Bundle the report viewer (needs report/node_modules)" ON)
+option(RISKSPACE_REQUIRE_REPORT_VIEWER "Fail to configure without the report viewer (scripts/test sets it)" OFF)
 find_program(NODE_EXECUTABLE node)
 set(embed_files ${CMAKE_CURRENT_SOURCE_DIR}/riskspace/plot.py)
 set(embed_depends ${CMAKE_CURRENT_SOURCE_DIR}/riskspace/plot.py)
@@ -23,6 +24,9 @@ if(RISKSPACE_REPORT_VIEWER AND NODE_EXECUTABLE AND EXISTS ${report_dir}/node_mod
   set(RISKSPACE_HAVE_REPORT_VIEWER ON PARENT_SCOPE)
   set(RISKSPACE_HAVE_REPORT_VIEWER ON)
   message(STATUS "riskspace: report viewer bundled from report/")
+elseif(RISKSPACE_REQUIRE_REPORT_VIEWER)
+  message(FATAL_ERROR "riskspace: the report viewer cannot be bundled: it needs node and report/node_modules "
+                      "(esbuild, three); run scripts/install-deps")
 else()
   message(STATUS "riskspace: no report viewer (report/node_modules missing; run scripts/install-deps)")
 endif()

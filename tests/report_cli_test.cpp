@@ -133,15 +133,34 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
   EXPECT_EQ(d["bodies"][nr]["kind"], "sphere");
   EXPECT_DOUBLE_EQ(d["bodies"][nr]["radius"].get<double>(), 0.06);
 
-  // Frames: at most 30 per simulated second, the first and last rows included, in time order.
+  // Frames: 30 per simulated second, 120 while a pair is active, at most 60 per second over the run; the
+  // first and last rows and the closest approach included, in time order.
   const Series ts = readCsv(run_dir / "timeseries.csv");
   const json& f = d["frames"];
   const size_t nf = f["t"].size();
-  EXPECT_LE(nf, static_cast<size_t>(30 * 4 + 2));
-  EXPECT_GE(nf, static_cast<size_t>(25 * 4));
+  EXPECT_LE(nf, static_cast<size_t>(60 * 4));
+  EXPECT_GE(nf, static_cast<size_t>(30 * 4));
   EXPECT_DOUBLE_EQ(f["t"][0].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(f["t"][nf - 1].get<double>(), 4.0);
-  for (size_t k = 1; k < nf; ++k) ASSERT_GT(f["t"][k].get<double>(), f["t"][k - 1].get<double>());
+  size_t active_frames = 0;
+  for (size_t k = 1; k < nf; ++k) {
+    const double t0 = f["t"][k - 1].get<double>(), t1 = f["t"][k].get<double>();
+    ASSERT_GT(t1, t0);
+    EXPECT_LE(t1 - t0, 1.0 / 30 + 1.0 / 200 + 1e-9) << "t = " << t0;  // at most 30 frames/s, of 200 Hz rows
+    if (f["region"][k - 1].get<int>() != 0 && f["region"][k].get<int>() != 0) {
+      EXPECT_LE(t1 - t0, 1.0 / 100 + 1e-9) << "while avoiding, t = " << t0;  // 200 Hz log: every 2nd row
+      ++active_frames;
+    }
+  }
+  EXPECT_GT(active_frames, 30u);
+  {
+    double best = INFINITY, t_best = -1;
+    for (size_t i = 0; i < ts.rows.size(); ++i)
+      if (ts.num(i, "min_distance") < best) best = ts.num(i, "min_distance"), t_best = ts.num(i, "t");
+    bool found = false;
+    for (const auto& v : f["t"]) found = found || std::abs(v.get<double>() - t_best) < 1e-9;
+    EXPECT_TRUE(found) << "the closest approach (t = " << t_best << ") is not a frame";
+  }
   ASSERT_EQ(f["a"].size(), nf * nb * 3);
   ASSERT_EQ(f["q"].size(), nf * nb * 4);
   ASSERT_EQ(f["visible"].size(), nf * nb);
@@ -149,7 +168,7 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
   EXPECT_EQ(f["pair_data"].size(), 7 * f["pair_offsets"][nf].get<size_t>());
 
   // Each frame's robot is the FK of that row's q (to the stored 0.1 mm), and the obstacle is visible from
-  // its appearance at 1.79 s.
+  // its appearance at 1.79 s to its release at 3.16 s.
   KinematicsWorkspace kin(c.model);
   Eigen::VectorXd q(c.model.dof());
   size_t with_pairs = 0;
@@ -163,7 +182,7 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
       const WorldShape w = robotWorldShape(space, kin, static_cast<int>(b));
       for (int i = 0; i < 3; ++i) ASSERT_NEAR(f["a"][(k * nb + b) * 3 + i].get<double>(), w.a[i], 5.1e-5) << "frame " << k << " body " << b;
     }
-    EXPECT_EQ(f["visible"][k * nb + nr].get<int>() == 1, t >= 1.79 - 1e-9) << "t = " << t;
+    EXPECT_EQ(f["visible"][k * nb + nr].get<int>() == 1, t >= 1.79 - 1e-9 && t < 3.16 - 1e-9) << "t = " << t;
     with_pairs += f["pair_offsets"][k + 1].get<size_t>() > f["pair_offsets"][k].get<size_t>();
     // Regions as logged.
     const std::string reg = ts.rows[row][ts.col("region")];
@@ -186,7 +205,7 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
 }
 
 TEST(Report, ALongRunStaysSmall) {
-  // 60 s: the replay is downsampled to 30 frames/s and the plots to at most 20 000 points, with the minimum
+  // 60 s: the replay is downsampled to at most 60 frames/s on average and the plots to at most 20 000 points, with the minimum
   // distance kept.
   TempDir dir;
   const fs::path run_dir = dir.path() / "long";
@@ -197,7 +216,7 @@ TEST(Report, ALongRunStaysSmall) {
   std::printf("[ report   ] 60 s run: %.2f MB\n", static_cast<double>(size) / 1e6);
   EXPECT_LT(size, 20u * 1000 * 1000);
   const json d = reportData(dir.path() / "long.html");
-  EXPECT_LE(d["frames"]["t"].size(), 30u * 60 + 2);
+  EXPECT_LE(d["frames"]["t"].size(), 60u * 60);
   EXPECT_LE(d["series"]["t"].size(), 20000u);
   const Series ts = readCsv(run_dir / "timeseries.csv");
   ASSERT_EQ(ts.rows.size(), 12001u);  // the CSV stays complete

@@ -27,7 +27,9 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-constexpr double kMaxFrameRate = 30.0;  // replay frames per simulated second
+constexpr double kMaxFrameRate = 30.0;      // replay frames per simulated second
+constexpr double kActiveFrameRate = 120.0;  // ... while a pair is active
+constexpr double kMaxMeanFrameRate = 60.0;  // ... at most, over the run
 constexpr size_t kMaxSeriesPoints = 20000;
 
 std::string readFile(const fs::path& p, const std::string& what) {
@@ -205,13 +207,31 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
     }
   data["links"] = link_names;
 
-  // Which rows become replay frames: at most kMaxFrameRate per simulated second.
+  // Which rows become replay frames: kMaxFrameRate per simulated second, kActiveFrameRate while a pair is
+  // active (avoidance is brief: at 30 frames/s a reach is two frames), at most kMaxMeanFrameRate per second
+  // over the run; the first and last rows and the row of the closest approach always.
   const double duration = t.back() - t.front();
   const double log_dt = n > 1 ? duration / static_cast<double>(n - 1) : 1.0;
-  const size_t stride = std::max<size_t>(1, static_cast<size_t>(std::ceil(1.0 / (kMaxFrameRate * log_dt) - 1e-9)));
+  const auto strideFor = [&](double rate) {
+    return std::max<size_t>(1, static_cast<size_t>(std::ceil(1.0 / (rate * log_dt) - 1e-9)));
+  };
+  const size_t stride = strideFor(kMaxFrameRate);
+  std::vector<bool> active(n);
+  for (size_t i = 0; i < n; ++i) active[i] = ts.rows[i][c_region] == "S_P" || ts.rows[i][c_region] == "S_B";
+  size_t closest = 0;
+  {
+    const size_t c_d = ts.col("min_distance");
+    for (size_t i = 0; i < n; ++i)
+      if (std::isfinite(ts.num(i, c_d)) && (!std::isfinite(ts.num(closest, c_d)) || ts.num(i, c_d) < ts.num(closest, c_d))) closest = i;
+  }
+  const size_t budget = static_cast<size_t>(std::ceil(kMaxMeanFrameRate * std::max(duration, 1.0)));
   std::vector<size_t> frame_rows;
-  for (size_t i = 0; i < n; i += stride) frame_rows.push_back(i);
-  if (frame_rows.back() != n - 1) frame_rows.push_back(n - 1);
+  for (size_t active_stride = strideFor(kActiveFrameRate);; active_stride *= 2) {
+    frame_rows.clear();
+    for (size_t i = 0; i < n; ++i)
+      if (i % stride == 0 || (active[i] && i % active_stride == 0) || i == closest || i == n - 1) frame_rows.push_back(i);
+    if (frame_rows.size() <= budget || active_stride >= stride) break;
+  }
 
   // Active pairs by log time (the same printed time in both files).
   std::map<std::string, std::vector<size_t>> pairs_at;

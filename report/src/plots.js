@@ -1,0 +1,184 @@
+// The time-series plots (uPlot): closest distance, ‖r₊‖, tracking error and σ_min against time, the
+// boundary-layer intervals shaded, a cursor at the replay time, x zoom shared by all plots, and a click
+// that moves the replay to the time clicked.
+import uPlot from 'uplot';
+import { el } from './util.js';
+
+const AXIS = '#a9b1bd';
+const GRID = 'rgba(255,255,255,0.07)';
+const LAYER_FILL = 'rgba(255,150,40,0.16)';
+const Y_AXIS_SIZE = 64;
+
+function finiteOrNull(v) {
+  return typeof v === 'number' && Number.isFinite(v) ? v : null;
+}
+
+function specs(data) {
+  const dC = finiteOrNull(data.cartesian_buffer_m);
+  const sThre = finiteOrNull(data.sigma_threshold);
+  return [
+    {
+      name: 'min_distance', title: 'Closest distance', unit: 'm', stroke: '#4fc3f7',
+      lines: dC === null ? [] : [{ label: 'd_C (buffer)', value: dC, stroke: '#ffb74d' }],
+    },
+    { name: 'r_plus_norm', title: '‖r₊‖', unit: '', stroke: '#ef5350', lines: [] },
+    { name: 'tracking_error', title: 'Tracking error', unit: 'm', stroke: '#81c784', lines: [] },
+    {
+      name: 'sigma_min', title: 'σ_min', unit: '', stroke: '#ba68c8', log: true,
+      lines: sThre === null ? [] : [{ label: 'σ_thre', value: sThre, stroke: '#ffb74d' }],
+    },
+  ];
+}
+
+function fmt(v, unit) {
+  if (v === null || v === undefined || !Number.isFinite(v)) return '—';
+  const a = Math.abs(v);
+  const s = a !== 0 && (a < 1e-3 || a >= 1e5) ? v.toExponential(3) : v.toFixed(4);
+  return unit ? `${s} ${unit}` : s;
+}
+
+export class Plots {
+  /**
+   * container: element to fill; data: the report; onSeek(t): called when a plot is clicked.
+   */
+  constructor(container, data, onSeek) {
+    this.container = container;
+    this.data = data;
+    this.onSeek = onSeek;
+    this.intervals = (data.boundary_layer_intervals_s || []).filter(
+      (iv) => Array.isArray(iv) && iv.length >= 2 && Number.isFinite(iv[0]) && Number.isFinite(iv[1]),
+    );
+    this.time = 0;
+    this.plots = {};
+    this.cursors = {};
+    this.syncing = false;
+    const series = data.series || {};
+    const t = (series.t || []).map((v) => Number(v));
+    this.t = t;
+
+    for (const spec of specs(data)) {
+      let y = (series[spec.name] || []).map(finiteOrNull);
+      if (y.length !== t.length) y = t.map((_, i) => (i < y.length ? y[i] : null));
+      let log = !!spec.log;
+      if (log) {
+        y = y.map((v) => (v !== null && v > 0 ? v : null));
+        if (!y.some((v) => v !== null)) log = false; // nothing to draw on a log axis
+      }
+      const cols = [t, y];
+      const seriesOpts = [
+        { label: 't', value: (u, v) => (v === null || v === undefined ? '—' : `${v.toFixed(3)} s`) },
+        { label: spec.title, stroke: spec.stroke, width: 1.5, spanGaps: false, points: { show: false }, value: (u, v) => fmt(v, spec.unit) },
+      ];
+      for (const line of spec.lines) {
+        if (log && !(line.value > 0)) continue;
+        cols.push(t.map(() => line.value));
+        seriesOpts.push({
+          label: line.label, stroke: line.stroke, width: 1, dash: [6, 4], points: { show: false }, value: () => fmt(line.value, spec.unit),
+        });
+      }
+      const box = el('div', { class: 'rs-plot', 'data-plot': spec.name });
+      container.append(box);
+      const opts = {
+        title: spec.unit ? `${spec.title} [${spec.unit}]` : spec.title,
+        width: this.width(),
+        height: 170,
+        pxAlign: 0,
+        scales: { x: { time: false }, y: log ? { distr: 3, log: 10 } : { auto: true } },
+        series: seriesOpts,
+        axes: [
+          { stroke: AXIS, grid: { stroke: GRID, width: 1 }, ticks: { stroke: GRID, width: 1 } },
+          {
+            stroke: AXIS, size: Y_AXIS_SIZE, grid: { stroke: GRID, width: 1 }, ticks: { stroke: GRID, width: 1 },
+            values: log ? (u, vals) => vals.map((v) => (v === null ? '' : v.toExponential(0))) : undefined,
+          },
+        ],
+        cursor: { sync: { key: 'riskspace' }, drag: { x: true, y: false, setScale: true }, points: { size: 6 } },
+        legend: { live: true },
+        hooks: {
+          drawClear: [(u) => this.shade(u)],
+          setScale: [(u, key) => this.scaleChanged(u, key)],
+          setSize: [(u) => this.placeCursor(spec.name)],
+        },
+      };
+      const u = new uPlot(opts, cols, box);
+      this.plots[spec.name] = u;
+      const cursor = el('div', { class: 'rs-time-cursor' });
+      u.over.append(cursor);
+      this.cursors[spec.name] = cursor;
+      this.attachSeek(u);
+    }
+    this.ready = true;
+    if (typeof ResizeObserver !== 'undefined') {
+      let last = this.width();
+      this.observer = new ResizeObserver(() => {
+        const w = this.width();
+        if (w === last) return;
+        last = w;
+        for (const u of Object.values(this.plots)) u.setSize({ width: w, height: 170 });
+      });
+      this.observer.observe(container);
+    }
+  }
+
+  width() {
+    return Math.max(240, Math.floor(this.container.clientWidth) - 4);
+  }
+
+  shade(u) {
+    if (!this.intervals.length) return;
+    const { ctx, bbox } = u;
+    const xmin = u.scales.x.min;
+    const xmax = u.scales.x.max;
+    ctx.save();
+    ctx.fillStyle = LAYER_FILL;
+    for (const [t0, t1] of this.intervals) {
+      if (t1 < xmin || t0 > xmax) continue;
+      const x0 = Math.max(bbox.left, u.valToPos(Math.max(t0, xmin), 'x', true));
+      const x1 = Math.min(bbox.left + bbox.width, u.valToPos(Math.min(t1, xmax), 'x', true));
+      ctx.fillRect(x0, bbox.top, Math.max(1, x1 - x0), bbox.height);
+    }
+    ctx.restore();
+  }
+
+  scaleChanged(u, key) {
+    if (key === 'x') {
+      for (const name of Object.keys(this.plots)) this.placeCursor(name);
+    }
+    if (key !== 'x' || this.syncing || !this.ready) return;
+    this.syncing = true;
+    const { min, max } = u.scales.x;
+    for (const other of Object.values(this.plots)) {
+      if (other !== u) other.setScale('x', { min, max });
+    }
+    this.syncing = false;
+  }
+
+  attachSeek(u) {
+    let downX = null;
+    u.over.addEventListener('mousedown', (e) => { downX = e.clientX; });
+    u.over.addEventListener('click', (e) => {
+      if (downX !== null && Math.abs(e.clientX - downX) > 3) return; // a drag (zoom), not a click
+      const rect = u.over.getBoundingClientRect();
+      const t = u.posToVal(e.clientX - rect.left, 'x');
+      if (Number.isFinite(t)) this.onSeek(t);
+    });
+  }
+
+  placeCursor(name) {
+    const u = this.plots[name];
+    const c = this.cursors[name];
+    if (!u || !c) return;
+    const { min, max } = u.scales.x;
+    if (!(this.time >= min && this.time <= max)) {
+      c.style.display = 'none';
+      return;
+    }
+    c.style.display = '';
+    c.style.left = `${u.valToPos(this.time, 'x').toFixed(1)}px`;
+  }
+
+  setTime(t) {
+    this.time = t;
+    for (const name of Object.keys(this.plots)) this.placeCursor(name);
+  }
+}
