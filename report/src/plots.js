@@ -8,6 +8,7 @@ const AXIS = '#a9b1bd';
 const GRID = 'rgba(255,255,255,0.07)';
 const LAYER_FILL = 'rgba(255,150,40,0.16)';
 const Y_AXIS_SIZE = 64;
+const LOG_DECADES = 12;
 
 function finiteOrNull(v) {
   return typeof v === 'number' && Number.isFinite(v) ? v : null;
@@ -60,9 +61,23 @@ export class Plots {
       let y = (series[spec.name] || []).map(finiteOrNull);
       if (y.length !== t.length) y = t.map((_, i) => (i < y.length ? y[i] : null));
       let log = !!spec.log;
+      let logRange = null;
       if (log) {
-        y = y.map((v) => (v !== null && v > 0 ? v : null));
-        if (!y.some((v) => v !== null)) log = false; // nothing to draw on a log axis
+        // A log axis over whole decades, at most LOG_DECADES of them below the largest value; smaller
+        // values (σ_min of numerically dependent rows reaches 1e-26) and zeros are drawn on its floor.
+        let hi = 0;
+        for (const v of y) if (v !== null && v > hi) hi = v;
+        if (hi > 0) {
+          const top = Math.ceil(Math.log10(hi) + 1e-9);
+          let lo = Infinity;
+          for (const v of y) if (v !== null && v > 0 && v < lo) lo = v;
+          const bottom = Math.max(top - LOG_DECADES, Math.floor(Math.log10(lo) - 1e-9));
+          logRange = [10 ** Math.min(bottom, top - 1), 10 ** top];
+          y = y.map((v) => (v === null ? null : Math.max(v, logRange[0])));
+          for (const line of spec.lines) line.value = line.value > 0 ? Math.min(Math.max(line.value, logRange[0]), logRange[1]) : line.value;
+        } else {
+          log = false; // nothing to draw on a log axis
+        }
       }
       const cols = [t, y];
       const seriesOpts = [
@@ -83,7 +98,7 @@ export class Plots {
         width: this.width(),
         height: 170,
         pxAlign: 0,
-        scales: { x: { time: false }, y: log ? { distr: 3, log: 10 } : { auto: true } },
+        scales: { x: { time: false }, y: log ? { distr: 3, log: 10, auto: false, range: () => logRange } : { auto: true } },
         series: seriesOpts,
         axes: [
           { stroke: AXIS, grid: { stroke: GRID, width: 1 }, ticks: { stroke: GRID, width: 1 } },

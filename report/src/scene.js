@@ -9,6 +9,7 @@ import {
   CylinderGeometry,
   DirectionalLight,
   DynamicDrawUsage,
+  Fog,
   GridHelper,
   Group,
   HemisphereLight,
@@ -236,10 +237,13 @@ export class Replay {
 
   buildGrid() {
     // Size the grid to the scene seen over the whole run (at least 4 m across).
+    // Only visible bodies count: a body that has not appeared yet may be parked anywhere.
     let extent = 2;
     const a = this.frames.a || [];
+    const vis = this.frames.visible;
     for (let i = 0; i + 2 < a.length; i += 3) {
-      extent = Math.max(extent, Math.abs(a[i]), Math.abs(a[i + 1]));
+      if (vis && vis[i / 3] === 0) continue;
+      if (Number.isFinite(a[i]) && Number.isFinite(a[i + 1])) extent = Math.max(extent, Math.abs(a[i]), Math.abs(a[i + 1]));
     }
     const size = Math.min(40, 2 * Math.ceil(extent + 0.5));
     const grid = new GridHelper(size, size * 10, 0x59616e, 0x2e343d);
@@ -399,6 +403,8 @@ export class Replay {
     }
     dir.normalize();
     this.camera.position.copy(center).addScaledVector(dir, dist);
+    // The grid fades out beyond the scene (grazing lines far away are only noise).
+    this.scene.fog = new Fog(BACKGROUND, 1.5 * dist, 4 * dist);
     this.camera.near = Math.max(0.001, dist / 200);
     this.camera.far = dist * 200;
     this.camera.updateProjectionMatrix();

@@ -221,8 +221,11 @@ try {
   check(near(extremes.r_plus_norm.max, logged('r_plus_norm', Math.max), 1e-6) && extremes.r_plus_norm.max <= summary.max_risk_norm + 1e-9,
     'the ‖r₊‖ plot\'s maximum is timeseries.csv\'s (and ≤ summary.json\'s max_risk_norm)',
     `${extremes.r_plus_norm.max} vs ${logged('r_plus_norm', Math.max)} (summary, every cycle: ${summary.max_risk_norm})`);
-  check(near(extremes.sigma_min.min, logged('sigma_min', (...v) => Math.min(...v.filter((x) => x > 0))), 1e-6 * Math.max(1, extremes.sigma_min.min)),
-    'the σ_min plot\'s minimum is timeseries.csv\'s', `${extremes.sigma_min.min} vs ${logged('sigma_min', (...v) => Math.min(...v.filter((x) => x > 0)))}`);
+  // σ_min is on a log axis of at most 12 decades: smaller values sit on its floor.
+  const sigmaFloor = await page.evaluate(() => window.riskspaceReport.plots.sigma_min.scales.y.min);
+  const sigmaLogged = Math.max(sigmaFloor, logged('sigma_min', (...v) => Math.min(...v.filter((x) => x > 0))));
+  check(near(extremes.sigma_min.min, sigmaLogged, 1e-6 * sigmaLogged), 'the σ_min plot\'s minimum is timeseries.csv\'s (or the log axis floor)',
+    `${extremes.sigma_min.min} vs ${sigmaLogged} (axis from ${sigmaFloor})`);
   check(log.rows <= 20000 ? extremes.min_distance.tn === log.rows : extremes.min_distance.tn <= 20000, 'the plots hold every logged row (or at most 20 000 points)',
     `${extremes.min_distance.tn} points, ${log.rows} logged rows`);
   if (summary.tracking_error_max_m !== undefined) {
