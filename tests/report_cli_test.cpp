@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -232,6 +233,46 @@ TEST(Report, RefusesAFolderThatIsNotARun) {
   const CliRun r = run("report " + dir.path().string());
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("run.json"), std::string::npos) << r.out;
+}
+
+TEST(Report, NamesTheFileLineAndValueOfADamagedRun) {
+  TempDir dir;
+  const fs::path run_dir = dir.path() / "e1";
+  ASSERT_EQ(run("run -q " + kExperiment1 + " --set duration=0.5 -o " + run_dir.string()).status, 0);
+  const auto rewrite = [](const fs::path& p, const std::function<std::string(std::string)>& edit) {
+    const std::string text = edit(slurp(p));
+    std::ofstream(p, std::ios::binary) << text;
+  };
+  const std::string good_summary = slurp(run_dir / "summary.json"), good_ts = slurp(run_dir / "timeseries.csv");
+  struct Case {
+    const char* what;
+    std::function<void()> damage;
+    std::vector<std::string> says;
+  };
+  const std::vector<Case> cases = {
+      {"truncated summary.json",
+       [&] { rewrite(run_dir / "summary.json", [](std::string t) { return t.substr(0, t.size() / 2); }); },
+       {"summary.json:", "not valid JSON"}},
+      {"truncated timeseries.csv row",
+       [&] { rewrite(run_dir / "timeseries.csv", [](std::string t) { return t.substr(0, t.size() / 2); }); },
+       {"timeseries.csv:", "truncated"}},
+      {"a word for a number",
+       [&] {
+         rewrite(run_dir / "timeseries.csv", [](std::string t) {
+           const size_t row3 = t.find('\n', t.find('\n', t.find('\n') + 1) + 1) + 1;
+           return t.substr(0, row3) + "abc" + t.substr(t.find(',', row3));
+         });
+       },
+       {"timeseries.csv:4", "t", "not a number", "abc"}},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(run_dir / "summary.json", std::ios::binary) << good_summary;
+    std::ofstream(run_dir / "timeseries.csv", std::ios::binary) << good_ts;
+    c.damage();
+    const CliRun r = run("report " + run_dir.string());
+    EXPECT_EQ(r.status, 2) << c.what << ": " << r.out;
+    for (const std::string& s : c.says) EXPECT_NE(r.out.find(s), std::string::npos) << c.what << ": expected '" << s << "' in: " << r.out;
+  }
 }
 
 }  // namespace

@@ -40,6 +40,21 @@ std::string readFile(const fs::path& p, const std::string& what) {
   return ss.str();
 }
 
+// A JSON file of the run folder; a syntax error names the file, the line and what was found.
+json readJson(const fs::path& p, const std::string& what) {
+  const std::string text = readFile(p, what);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    const size_t at = std::min(text.size(), static_cast<size_t>(e.byte > 0 ? e.byte - 1 : 0));
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+    const size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
+    const size_t start = bol == std::string::npos ? 0 : bol + 1;
+    std::string near = text.substr(start, std::min<size_t>(40, text.find('\n', start) - start));
+    throw InputError(p.string(), line, what, near, "not valid JSON (a truncated or edited run folder?)");
+  }
+}
+
 const char* embedded(const char* name) {
   for (const EmbeddedFile* f = kEmbeddedFiles; f->name; ++f)
     if (std::string(f->name) == name) return f->text;
@@ -158,8 +173,8 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   if ((!js || !css) && data_arg.empty())
     throw Error("this build of riskspace has no report viewer: it is bundled from report/ with npm at build time "
                 "(run scripts/install-deps, then rebuild); --data FILE writes the report's data alone");
-  const json run = json::parse(readFile(dir / "run.json", "run.json"));
-  const json summary = json::parse(readFile(dir / "summary.json", "summary.json"));
+  const json run = readJson(dir / "run.json", "run.json");
+  const json summary = readJson(dir / "summary.json", "summary.json");
   const std::string scenario_text = readFile(dir / "scenario.yaml", "scenario.yaml");
   // The scenario again, for the robot and the bodies' shapes; its relative paths start where the
   // original file was.
