@@ -259,6 +259,8 @@ TEST(CliSweep, GridOfRunsAndItsTable) {
     // The table is the runs' summaries (at full precision).
     EXPECT_EQ(t.num(i, "min_distance_m"), s["min_distance_m"].get<double>()) << name;
     EXPECT_EQ(t.num(i, "tracking_error_rms_m"), s["tracking_error_rms_m"].get<double>()) << name;
+    for (const char* count : {"collisions", "saturated_cycles", "stale_cycles", "nonfinite_commands", "region_transitions"})
+      EXPECT_EQ(t.num(i, count), s[count].get<double>()) << name << " " << count;
     EXPECT_EQ(t.rows[i][static_cast<size_t>(t.col("controller.type"))], s["controller"].get<std::string>() == "vic" ? "vic" : "transpose_jacobian");
     EXPECT_TRUE(t.rows[i][static_cast<size_t>(t.col("error"))].empty());
     // Each run folder holds the scenario with its own grid point applied.

@@ -189,7 +189,7 @@ void runSweep(const SweepOptions& o) {
   csv << "run";
   for (const auto& [k, v] : axes) csv << ',' << k;
   csv << ",min_distance_m,min_self_distance_m,max_risk_norm,tracking_error_rms_m,tracking_error_max_m,time_S_P_s,time_S_B_s,"
-         "time_S_O_s,region_transitions,collisions,saturated_cycles,cycle_time_us_median,error\n";
+         "time_S_O_s,region_transitions,collisions,saturated_cycles,stale_cycles,nonfinite_commands,cycle_time_us_median,error\n";
   std::printf("%-8s", "run");
   for (const auto& [k, v] : axes) std::printf(" %-22s", k.c_str());
   std::printf(" %12s %10s %10s %8s\n", "min dist [m]", "max |r+|", "track rms", "collide");
@@ -200,7 +200,7 @@ void runSweep(const SweepOptions& o) {
     csv << name;
     for (const auto& [k, v] : grid[i]) csv << ',' << '"' << v << '"';
     if (!errors[i].empty()) {  // no numbers for a run that failed: empty cells, not zeros
-      csv << ",,,,,,,,,,,,,\"" << csvEscaped(errors[i]) << "\"\n";
+      csv << ",,,,,,,,,,,,,,,\"" << csvEscaped(errors[i]) << "\"\n";
       std::printf("%-8s", name);
       for (const auto& [k, v] : grid[i]) std::printf(" %-22s", v.c_str());
       std::printf(" error: %s\n", errors[i].c_str());
@@ -209,7 +209,7 @@ void runSweep(const SweepOptions& o) {
     csv << ',' << r.min_distance_m << ',' << r.min_self_distance_m << ',' << r.max_risk_norm << ',' << r.tracking_error_rms_m << ','
         << r.tracking_error_max_m << ',' << r.time_in_region_s.protected_ << ',' << r.time_in_region_s.boundary << ','
         << r.time_in_region_s.outside << ',' << r.region_transitions << ',' << r.collisions << ',' << r.saturated_cycles << ','
-        << r.cycle_time_us_median << ",\"\"\n";
+        << r.stale_cycles << ',' << r.nonfinite_commands << ',' << r.cycle_time_us_median << ",\"\"\n";
     std::printf("%-8s", name);
     for (const auto& [k, v] : grid[i]) std::printf(" %-22s", v.c_str());
     if (errors[i].empty())
