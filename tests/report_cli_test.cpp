@@ -166,7 +166,30 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
   ASSERT_EQ(f["q"].size(), nf * nb * 4);
   ASSERT_EQ(f["visible"].size(), nf * nb);
   ASSERT_EQ(f["pair_offsets"].size(), nf + 1);
-  EXPECT_EQ(f["pair_data"].size(), 7 * f["pair_offsets"][nf].get<size_t>());
+  const size_t np = f["pair_offsets"][nf].get<size_t>();
+  EXPECT_EQ(f["pair_data"].size(), 7 * np);
+  ASSERT_EQ(f["pair_index"].size(), np);
+  ASSERT_EQ(f["pair_distance"].size(), np);
+  // The pairs are the risk space's, in its order; each frame's pairs are pairs.csv's rows at that time.
+  ASSERT_EQ(d["pairs"].size(), space.pairs().size());
+  for (size_t i = 0; i < space.pairs().size(); ++i) EXPECT_EQ(d["pairs"][i]["name"], space.pairs()[i].name) << i;
+  {
+    const Series pc = readCsv(run_dir / "pairs.csv");
+    for (size_t k = 0; k < nf; ++k) {
+      const double t = f["t"][k].get<double>();
+      std::vector<std::array<double, 3>> want, got;  // pair, distance, r_plus
+      for (size_t i = 0; i < pc.rows.size(); ++i)
+        if (std::abs(pc.num(i, "t") - t) < 1e-9) want.push_back({pc.num(i, "pair"), pc.num(i, "distance"), pc.num(i, "r_plus")});
+      for (size_t p = f["pair_offsets"][k].get<size_t>(); p < f["pair_offsets"][k + 1].get<size_t>(); ++p)
+        got.push_back({f["pair_index"][p].get<double>(), f["pair_distance"][p].get<double>(), f["pair_data"][7 * p + 6].get<double>()});
+      ASSERT_EQ(got.size(), want.size()) << "t = " << t;
+      for (size_t j = 0; j < got.size(); ++j) {
+        EXPECT_EQ(got[j][0], want[j][0]) << "t = " << t;
+        EXPECT_NEAR(got[j][1], want[j][1], 1e-5 * (1 + std::abs(want[j][1]))) << "t = " << t;
+        EXPECT_NEAR(got[j][2], want[j][2], 1e-5 * (1 + std::abs(want[j][2]))) << "t = " << t;
+      }
+    }
+  }
 
   // Each frame's robot is the FK of that row's q (to the stored 0.1 mm), and the obstacle is visible from
   // its appearance at 1.79 s to its release at 3.16 s.

@@ -269,7 +269,8 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
                   ts.col(b.name + "_bx"), ts.col(b.name + "_by"), ts.col(b.name + "_bz")});
 
   json ft = json::array(), fregion = json::array(), fvis = json::array(), fa = json::array(), fb = json::array(),
-       fq = json::array(), flink = json::array(), poff = json::array(), pdata = json::array();
+       fq = json::array(), flink = json::array(), poff = json::array(), pdata = json::array(), pindex = json::array(),
+       pdist = json::array();
   auto regionCode = [](const std::string& r) { return r == "S_P" ? 1 : (r == "S_B" ? 2 : 0); };
   Eigen::VectorXd q(model.dof());
   long pairs_total = 0;
@@ -309,13 +310,21 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
         for (size_t pr : it->second) {
           for (const char* c : {"ax", "ay", "az", "bx", "by", "bz"}) pdata.push_back(mm(pt.num(pr, pt.col(c))));
           pdata.push_back(sig(pt.num(pr, pt.col("r_plus"))));
+          pindex.push_back(static_cast<long>(pt.num(pr, pt.col("pair"))));
+          pdist.push_back(sig(pt.num(pr, pt.col("distance"))));
           ++pairs_total;
         }
     }
   }
   poff.push_back(pairs_total);
   data["frames"] = {{"t", ft}, {"region", fregion}, {"visible", fvis}, {"a", fa}, {"b", fb}, {"q", fq},
-                    {"link_pose", flink}, {"pair_offsets", poff}, {"pair_data", pdata}};
+                    {"link_pose", flink}, {"pair_offsets", poff}, {"pair_data", pdata}, {"pair_index", pindex},
+                    {"pair_distance", pdist}};
+  // The risk space's pairs, as run.json lists them (pair_index refers to these).
+  json pair_list = json::array();
+  for (const auto& p : run.value("pairs", json::array()))
+    pair_list.push_back({{"name", p.value("name", "")}, {"kind", p.value("kind", "")}});
+  data["pairs"] = pair_list;
 
   // Series: every row, or per bucket the rows of the least and the largest closest distance (so that the
   // minimum shown is the run's logged minimum).

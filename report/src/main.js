@@ -8,6 +8,7 @@ import { cssColor, el, formatNumber, formatTime, lowerIndex, riskColor } from '.
 
 const SCHEMA = 'riskspace.report/1';
 const SPEEDS = [0.25, 0.5, 1, 2, 4];
+const MAX_PAIR_ROWS = 8;
 const REGIONS = [
   { name: 'S_O', text: 'outside — no active pair', cls: 'rs-region-o' },
   { name: 'S_P', text: 'protected', cls: 'rs-region-p' },
@@ -65,7 +66,8 @@ class App {
     const overlay = el('div', { class: 'rs-overlay rs-top-left' }, el('div', null, this.badge, this.clock), this.info);
     this.legend = el('div', { class: 'rs-overlay rs-bottom-right rs-colorbar', title: 'pair lines: r₊ of the pair, 0 to the largest of the run' });
     this.toggles = el('div', { class: 'rs-overlay rs-top-right rs-toggles' });
-    this.viewport.append(overlay, this.legend, this.toggles);
+    this.pairList = el('div', { class: 'rs-overlay rs-bottom-left rs-pairlist' });
+    this.viewport.append(overlay, this.legend, this.toggles, this.pairList);
 
     this.playButton = el('button', { class: 'rs-play', type: 'button', title: 'play / pause (space)', onclick: () => this.togglePlay() }, '▶');
     this.speedSelect = el('select', { class: 'rs-speed', title: 'playback speed', onchange: () => { this.speed = Number(this.speedSelect.value); } },
@@ -201,6 +203,33 @@ class App {
       parts.push(`‖r₊‖ = ${finite(r) ? formatNumber(r, 4) : '—'}`);
     }
     this.info.textContent = parts.join(' · ');
+    this.showPairs(k);
+  }
+
+  // The frame's active pairs, highest r₊ first: which robot body is near which body, how near.
+  showPairs(k) {
+    const f = this.frames;
+    const off = f.pair_offsets;
+    const rows = [];
+    if (k >= 0 && off && f.pair_data && k + 1 < off.length) {
+      for (let p = off[k]; p < off[k + 1]; ++p) {
+        const index = f.pair_index ? f.pair_index[p] : -1;
+        const pair = (this.data.pairs || [])[index] || {};
+        rows.push({ r: f.pair_data[7 * p + 6], d: f.pair_distance ? f.pair_distance[p] : null, name: pair.name || `pair ${index}`, kind: pair.kind || '' });
+      }
+    }
+    rows.sort((a, b) => b.r - a.r);
+    const rMax = this.replay ? this.replay.riskMax : 0;
+    const shown = rows.slice(0, MAX_PAIR_ROWS);
+    const body = el('tbody', null, ...shown.map((row) => el('tr', { 'data-pair': row.name },
+      el('td', null, el('span', { class: 'rs-dot', style: `background: ${cssColor(riskColor(rMax > 0 ? row.r / rMax : 0))}` })),
+      el('td', { class: 'rs-pair-name' }, row.name),
+      el('td', { class: 'rs-num' }, finite(row.d) ? row.d.toFixed(3) : '—'),
+      el('td', { class: 'rs-num' }, formatNumber(row.r, 3)))));
+    if (rows.length > shown.length) body.append(el('tr', null, el('td', { colspan: 4, class: 'rs-more' }, `and ${rows.length - shown.length} more`)));
+    this.pairList.replaceChildren(...(rows.length ? [el('table', null,
+      el('thead', null, el('tr', null, el('th'), el('th', null, 'active pair (robot | other)'), el('th', null, 'd [m]'), el('th', null, 'r₊'))), body)] : []));
+    this.pairList.style.display = rows.length ? '' : 'none';
   }
 
   tick(now) {

@@ -253,6 +253,34 @@ try {
     u.data[1].forEach((v, i) => { if (v !== null && (u.data[1][best] === null || v < u.data[1][best])) best = i; });
     return u.data[0][best];
   });
+
+  // ---- the active-pair list at the frame of the highest pair r₊: pairs.csv's rows of that frame, named as in run.json ----
+  await page.evaluate(() => {
+    const R = window.riskspaceReport;
+    const f = R.data.frames;
+    let best = 0;
+    let bestR = -1;
+    for (let k = 0; k + 1 < f.pair_offsets.length; ++k) {
+      for (let p = f.pair_offsets[k]; p < f.pair_offsets[k + 1]; ++p) if (f.pair_data[7 * p + 6] > bestR) { bestR = f.pair_data[7 * p + 6]; best = k; }
+    }
+    R.setTime(f.t[best]);
+  });
+  const runDir = dirname(resolve(summaryArg));
+  const runJson = JSON.parse(readFileSync(join(runDir, 'run.json'), 'utf8'));
+  const shownPairs = await page.evaluate(() => ({
+    t: window.riskspaceReport.data.frames.t[window.riskspaceReport.frameIndex()],
+    rows: Array.from(document.querySelectorAll('.rs-pairlist tbody tr[data-pair]')).map((r) => [r.dataset.pair, Number(r.lastChild.textContent)]), // shown to 3 digits
+  }));
+  const pc = readCsv(join(runDir, 'pairs.csv'));
+  const [pt, pp, pr] = [pc.column('t'), pc.column('pair'), pc.column('r_plus')];
+  const atFrame = [];
+  for (let i = 0; i < pt.length; ++i) if (Math.abs(pt[i] - shownPairs.t) < 1e-9) atFrame.push([runJson.pairs[pp[i]].name, pr[i]]);
+  atFrame.sort((a, b) => b[1] - a[1]);
+  const expectedPairs = atFrame.slice(0, 8);
+  check(expectedPairs.length > 0 && shownPairs.rows.length === expectedPairs.length &&
+        shownPairs.rows.every(([name, r], j) => name === expectedPairs[j][0] && Math.abs(r - expectedPairs[j][1]) <= 5e-3 * expectedPairs[j][1] + 1e-12),
+  'the active-pair list is pairs.csv\'s at that frame, highest r₊ first, named as in run.json',
+  `t = ${shownPairs.t}: ${shownPairs.rows.map(([n, r]) => `${n} ${r}`).join('; ')} (expected ${expectedPairs.length} rows)`);
   await page.evaluate((t) => { window.riskspaceReport.setTime(t); }, closest);
   await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   await page.screenshot({ path: screenshotArg, fullPage: false });
