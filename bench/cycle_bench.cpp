@@ -3,7 +3,9 @@
 // and the Cartesian impedance nominal controller. The paper's cycle took 50 µs.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include "bench_util.hpp"
 #include "mannequin.hpp"
@@ -14,7 +16,9 @@
 namespace riskspace::bench {
 namespace {
 
-void Cycle(benchmark::State& state, const std::string& robot) {
+// `moving`: the arm sweeps slowly through 2000 configurations (1 mrad per cycle at most) instead of
+// standing still, so the SVD's warm start has work to do every cycle, as in a control loop.
+void Cycle(benchmark::State& state, const std::string& robot, bool moving) {
   const Model model = loadBuiltinRobot(robot);
   Scene scene;
   Eigen::Isometry3d person = Eigen::Isometry3d::Identity();
@@ -38,26 +42,40 @@ void Cycle(benchmark::State& state, const std::string& robot) {
     forwardKinematics(model, kin, q);
     target.position = kin.links[static_cast<size_t>(model.flange())].pose.translation() + Eigen::Vector3d(0.05, 0.02, -0.03);
   }
+  std::vector<Eigen::VectorXd> path;
+  for (int i = 0; i < (moving ? 2000 : 1); ++i) {
+    Eigen::VectorXd qi = q;
+    if (moving)
+      for (int j = 0; j < model.dof(); ++j) qi[j] += 0.3 * std::sin(2 * M_PI * i / 2000.0 + j) - 0.3 * std::sin(j);
+    path.push_back(qi);
+  }
   Latency lat;
-  long active = 0, in_layer = 0;
+  long active = 0, in_layer = 0, sweeps = 0;
+  size_t step = 0;
   for (auto _ : state) {
+    const Eigen::VectorXd& qi = path[step];
+    step = step + 1 == path.size() ? 0 : step + 1;
     lat.start();
-    evaluate(vic, ws, q, qd, st);
+    evaluate(vic, ws, qi, qd, st);
     cart.compute(model, ws.risk.kinematics, qd, target, qdd_o);
     command(vic, ws, qd, qdd_o, qdd);
     lat.stop();
     active += ws.telemetry.m;
+    sweeps += ws.svd.sweeps();
     in_layer += ws.telemetry.in_layer;
     benchmark::DoNotOptimize(qdd.data());
   }
   lat.report(state);
   state.counters["active"] = static_cast<double>(active) / static_cast<double>(state.iterations());
   state.counters["pairs"] = static_cast<double>(vic.space().pairs().size());
+  state.counters["sweeps"] = static_cast<double>(sweeps) / static_cast<double>(state.iterations());
 }
 
 const bool registered = [] {
-  benchmark::RegisterBenchmark("BM_Cycle_UR5e_Human", Cycle, std::string("ur5e"));
-  benchmark::RegisterBenchmark("BM_Cycle_Panda_Human", Cycle, std::string("panda"));
+  benchmark::RegisterBenchmark("BM_Cycle_UR5e_Human", Cycle, std::string("ur5e"), false);
+  benchmark::RegisterBenchmark("BM_Cycle_Panda_Human", Cycle, std::string("panda"), false);
+  benchmark::RegisterBenchmark("BM_Cycle_UR5e_Human_Moving", Cycle, std::string("ur5e"), true);
+  benchmark::RegisterBenchmark("BM_Cycle_Panda_Human_Moving", Cycle, std::string("panda"), true);
   return true;
 }();
 

@@ -103,6 +103,85 @@ int hestenes(M& B, M& W, int k, int max_sweeps) {
   return sweep;
 }
 
+// The same sweeps at a compile-time size K (short contiguous columns: unrolled and vectorized), in
+// round-robin order: each round rotates K/2 disjoint column pairs, so their rotation angles (a chain of
+// square roots and divisions each, which is what a sweep's time is spent on) are computed independently
+// and overlap in the pipeline. Every pair is visited once per sweep, as in the cyclic order; the
+// convergence test is the same (|g| <= 1e-15 sqrt(a b), compared squared), on column norms recomputed at
+// every round.
+template <int K>
+struct RoundRobin {
+  static constexpr int N = K + (K & 1);  // an odd K gets a bye column, index K
+  static constexpr int kRounds = N - 1, kPairs = N / 2;
+  int i[kRounds][kPairs], j[kRounds][kPairs];
+  constexpr RoundRobin() : i(), j() {
+    for (int r = 0; r < kRounds; ++r)
+      for (int p = 0; p < kPairs; ++p) {
+        // The circle method: column N-1 stays, the others turn by one each round.
+        const int a = p == 0 ? N - 1 : (r + p) % (N - 1);
+        const int b = (r + N - 1 - p) % (N - 1);
+        i[r][p] = a < b ? a : b;
+        j[r][p] = a < b ? b : a;
+      }
+  }
+};
+
+template <int K, class M>
+int hestenesFixed(M& Bd, M& Wd, int max_sweeps) {
+  using Mat = Eigen::Matrix<double, K, K>;
+  static constexpr RoundRobin<K> order{};
+  constexpr int P = RoundRobin<K>::kPairs;
+  Mat B = Bd.topLeftCorner(K, K), W = Wd.topLeftCorner(K, K);
+  int sweep = 0;
+  bool converged = false;
+  for (; sweep < max_sweeps && !converged; ++sweep) {
+    converged = true;
+    for (int r = 0; r < RoundRobin<K>::kRounds; ++r) {
+      double c[P], sn[P];
+      bool rot[P];
+      for (int p = 0; p < P; ++p) {
+        const int i = order.i[r][p], j = order.j[r][p];
+        rot[p] = false;
+        if (j >= K) continue;  // the bye
+        const double a = B.col(i).squaredNorm(), b = B.col(j).squaredNorm(), g = B.col(i).dot(B.col(j));
+        if (g == 0.0 || g * g <= 1e-30 * (a * b)) continue;
+        rot[p] = true;
+        const double zeta = (b - a) / (2 * g);
+        const double t = (zeta >= 0 ? 1.0 : -1.0) / (std::abs(zeta) + std::sqrt(1 + zeta * zeta));
+        c[p] = 1 / std::sqrt(1 + t * t);
+        sn[p] = c[p] * t;
+      }
+      for (int p = 0; p < P; ++p) {
+        if (!rot[p]) continue;
+        converged = false;
+        const int i = order.i[r][p], j = order.j[r][p];
+        const Eigen::Matrix<double, K, 1> bi = B.col(i), wi = W.col(i);
+        B.col(i) = c[p] * bi - sn[p] * B.col(j);
+        B.col(j) = sn[p] * bi + c[p] * B.col(j);
+        W.col(i) = c[p] * wi - sn[p] * W.col(j);
+        W.col(j) = sn[p] * wi + c[p] * W.col(j);
+      }
+    }
+  }
+  Bd.topLeftCorner(K, K) = B;
+  Wd.topLeftCorner(K, K) = W;
+  return sweep;
+}
+
+template <class M>
+int jacobi(M& B, M& W, int k, int max_sweeps) {
+  switch (k) {
+    case 1: return 1;  // one column: nothing to rotate
+    case 2: return hestenesFixed<2>(B, W, max_sweeps);
+    case 3: return hestenesFixed<3>(B, W, max_sweeps);
+    case 4: return hestenesFixed<4>(B, W, max_sweeps);
+    case 5: return hestenesFixed<5>(B, W, max_sweeps);
+    case 6: return hestenesFixed<6>(B, W, max_sweeps);
+    case 7: return hestenesFixed<7>(B, W, max_sweeps);
+    default: return hestenes(B, W, k, max_sweeps);
+  }
+}
+
 }  // namespace
 
 void ThinSvd::compute(const Eigen::Ref<const RowMatrix>& J, int m, bool same_rows) {
@@ -133,7 +212,7 @@ void ThinSvd::compute(const Eigen::Ref<const RowMatrix>& J, int m, bool same_row
     B_ = T;
     Vr_.setIdentity(k_, k_);
   }
-  sweeps_ = hestenes(B_, Vr_, k_, kMaxSweeps);
+  sweeps_ = jacobi(B_, Vr_, k_, kMaxSweeps);
   // Singular values are the column norms; sort them in decreasing order.
   for (int i = 0; i < k_; ++i) sigma_[i] = B_.col(i).norm();
   for (int i = 0; i < k_; ++i) {
