@@ -251,6 +251,28 @@ TEST(Report, ALongRunStaysSmall) {
   EXPECT_NEAR(min_shown, min_logged, 1e-6 * min_logged);
 }
 
+TEST(Report, AVeryLongRunKeepsAtMost9000Frames) {
+  // 400 s (at a 2 kHz control rate, to keep the test short): 30 frames/s would be 12 000 frames; the
+  // replay thins out to at most 9000, evenly, and the file stays small.
+  TempDir dir;
+  const fs::path run_dir = dir.path() / "soak";
+  ASSERT_EQ(run("run -q " + kExperiment1 + " --set duration=400 --set rates.control=2000 --set environment.0.disappear_at=350 -o " +
+                run_dir.string()).status, 0);
+  const CliRun r = run("report " + run_dir.string() + " -o " + (dir.path() / "soak.html").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto size = fs::file_size(dir.path() / "soak.html");
+  std::printf("[ report   ] 400 s run: %.2f MB\n", static_cast<double>(size) / 1e6);
+  EXPECT_LT(size, 40u * 1000 * 1000);
+  const json d = reportData(dir.path() / "soak.html");
+  const json& t = d["frames"]["t"];
+  EXPECT_LE(t.size(), 9000u);
+  EXPECT_GE(t.size(), 4000u);
+  double gap = 0;
+  for (size_t k = 1; k < t.size(); ++k) gap = std::max(gap, t[k].get<double>() - t[k - 1].get<double>());
+  EXPECT_LE(gap, 400.0 / 4000 + 1e-9);  // evenly thinned: no hole in the replay
+  EXPECT_LE(d["series"]["t"].size(), 20000u);
+}
+
 TEST(Report, RefusesAFolderThatIsNotARun) {
   TempDir dir;
   const CliRun r = run("report " + dir.path().string());

@@ -30,6 +30,7 @@ using json = nlohmann::json;
 constexpr double kMaxFrameRate = 30.0;      // replay frames per simulated second
 constexpr double kActiveFrameRate = 120.0;  // ... while a pair is active
 constexpr double kMaxMeanFrameRate = 60.0;  // ... at most, over the run
+constexpr size_t kMaxFrames = 9000;          // ... and at most this many (long runs: fewer per second)
 constexpr size_t kMaxSeriesPoints = 20000;
 
 std::string readFile(const fs::path& p, const std::string& what) {
@@ -230,7 +231,8 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   const auto strideFor = [&](double rate) {
     return std::max<size_t>(1, static_cast<size_t>(std::ceil(1.0 / (rate * log_dt) - 1e-9)));
   };
-  const size_t stride = strideFor(kMaxFrameRate);
+  // Long runs: the 30 per second thin out so that they are at most half of kMaxFrames.
+  const size_t stride = std::max(strideFor(kMaxFrameRate), (2 * n + kMaxFrames - 1) / kMaxFrames);
   std::vector<bool> active(n);
   for (size_t i = 0; i < n; ++i) active[i] = ts.rows[i][c_region] == "S_P" || ts.rows[i][c_region] == "S_B";
   size_t closest = 0;
@@ -239,7 +241,7 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
     for (size_t i = 0; i < n; ++i)
       if (std::isfinite(ts.num(i, c_d)) && (!std::isfinite(ts.num(closest, c_d)) || ts.num(i, c_d) < ts.num(closest, c_d))) closest = i;
   }
-  const size_t budget = static_cast<size_t>(std::ceil(kMaxMeanFrameRate * std::max(duration, 1.0)));
+  const size_t budget = std::min(kMaxFrames, static_cast<size_t>(std::ceil(kMaxMeanFrameRate * std::max(duration, 1.0))));
   std::vector<size_t> frame_rows;
   for (size_t active_stride = strideFor(kActiveFrameRate);; active_stride *= 2) {
     frame_rows.clear();
