@@ -543,8 +543,12 @@ TEST(HumanSimulation, StaleDataBrakesTheRobotAndItResumes) {
     if (log.t[i] > 0.3 && log.t[i] < 0.7) before = std::max(before, log.speed[i]);
     if (log.t[i] > 1.3 && log.t[i] < 1.4) end_of_stale = std::max(end_of_stale, log.speed[i]);
     if (log.t[i] > 1.5) after = std::max(after, log.speed[i]);
-    if (log.t[i] > 0.71 && log.t[i] < 1.39) EXPECT_TRUE(log.stale[i]) << log.t[i];
-    if (log.t[i] < 0.69 || log.t[i] > 1.41) EXPECT_FALSE(log.stale[i]) << log.t[i];
+    if (log.t[i] > 0.71 && log.t[i] < 1.39) {
+      EXPECT_TRUE(log.stale[i]) << log.t[i];
+    }
+    if (log.t[i] < 0.69 || log.t[i] > 1.41) {
+      EXPECT_FALSE(log.stale[i]) << log.t[i];
+    }
   }
   std::printf("joint speed: before %.3f rad/s, at the end of the stale period %.2e rad/s, after %.3f rad/s\n", before,
               end_of_stale, after);
@@ -553,7 +557,9 @@ TEST(HumanSimulation, StaleDataBrakesTheRobotAndItResumes) {
   EXPECT_GT(after, 0.3);
   // The speed decreases monotonically (within rounding) while stale.
   for (size_t i = 1; i < log.t.size(); ++i)
-    if (log.t[i] > 0.72 && log.t[i] < 1.39) EXPECT_LE(log.speed[i], log.speed[i - 1] + 1e-9) << log.t[i];
+    if (log.t[i] > 0.72 && log.t[i] < 1.39) {
+      EXPECT_LE(log.speed[i], log.speed[i - 1] + 1e-9) << log.t[i];
+    }
 }
 
 TEST(HumanSimulation, TheTrackMovesTheScenesAndTheControllerAvoids) {

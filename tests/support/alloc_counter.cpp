@@ -4,13 +4,6 @@
 #include <cstdlib>
 #include <malloc.h>
 
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-}
-
 namespace {
 std::atomic<bool> g_armed{false};
 std::atomic<std::size_t> g_count{0};
@@ -18,6 +11,25 @@ inline void note() {
   if (g_armed.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
+
+#if defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer the allocator is the sanitizer's, and replacing malloc would break its start-up:
+// count through its allocation hook instead (it sees every malloc, calloc, realloc and operator new).
+// (Declared here: GCC ships no sanitizer/allocator_interface.h; libasan exports the function.)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                                          void (*free_hook)(const volatile void*));
+namespace {
+void onMalloc(const volatile void*, size_t) { note(); }
+void onFree(const volatile void*) {}
+const int g_hooks = __sanitizer_install_malloc_and_free_hooks(onMalloc, onFree);
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+}
 
 extern "C" {
 void* malloc(size_t n) {
@@ -48,6 +60,8 @@ int posix_memalign(void** out, size_t align, size_t n) {
   return 0;
 }
 }
+
+#endif
 
 namespace riskspace::test {
 
