@@ -131,7 +131,9 @@ int hestenesFixed(M& Bd, M& Wd, int max_sweeps) {
   using Mat = Eigen::Matrix<double, K, K>;
   static constexpr RoundRobin<K> order{};
   constexpr int P = RoundRobin<K>::kPairs;
-  Mat B = Bd.topLeftCorner(K, K), W = Wd.topLeftCorner(K, K);
+  // B and W are K x K (col-major, contiguous): work on them in place at the fixed size.
+  assert(Bd.rows() == K && Bd.cols() == K && Wd.rows() == K && Wd.cols() == K);
+  Eigen::Map<Mat> B(Bd.data()), W(Wd.data());
   int sweep = 0;
   bool converged = false;
   for (; sweep < max_sweeps && !converged; ++sweep) {
@@ -163,8 +165,6 @@ int hestenesFixed(M& Bd, M& Wd, int max_sweeps) {
       }
     }
   }
-  Bd.topLeftCorner(K, K) = B;
-  Wd.topLeftCorner(K, K) = W;
   return sweep;
 }
 
