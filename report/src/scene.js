@@ -246,7 +246,7 @@ export class Replay {
       if (Number.isFinite(a[i]) && Number.isFinite(a[i + 1])) extent = Math.max(extent, Math.abs(a[i]), Math.abs(a[i + 1]));
     }
     const size = Math.min(40, 2 * Math.ceil(extent + 0.5));
-    const grid = new GridHelper(size, size * 10, 0x59616e, 0x2e343d);
+    const grid = new GridHelper(size, size * 10, 0x6a7382, 0x3a414c);
     grid.rotation.x = Math.PI / 2; // GridHelper lies in x-z; the world's ground is x-y.
     this.layers.grid.add(grid);
     const world = new AxesHelper(0.25);
