@@ -31,6 +31,25 @@ function specs(data) {
   ];
 }
 
+// Tick labels of a linear axis: as many digits as the tick spacing needs (uPlot's default shows 0.0001
+// steps as 0), exponents for tiny or huge values.
+function linearTicks(u, vals, axis, space, incr) {
+  const a = Math.max(...vals.map((v) => Math.abs(v || 0)));
+  if (a !== 0 && (a < 1e-3 || a >= 1e6)) return vals.map((v) => (v === 0 ? '0' : v.toExponential(Math.max(0, Math.min(3, Math.ceil(Math.log10(a / incr)) - 1)))));
+  let decimals = 0; // as many as the spacing has (0.025 -> 3)
+  while (decimals < 8 && Math.abs(incr * 10 ** decimals - Math.round(incr * 10 ** decimals)) > 1e-6 * incr * 10 ** decimals) ++decimals;
+  return vals.map((v) => v.toFixed(decimals));
+}
+
+// Tick labels of a log axis: every decade, or every 2nd / 3rd one when there are many.
+function logTicks(u, vals) {
+  const decades = vals.filter((v) => v > 0).map((v) => Math.round(Math.log10(v)));
+  const exact = vals.map((v) => v > 0 && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-6);
+  const span = decades.length ? Math.max(...decades) - Math.min(...decades) : 0;
+  const every = span > 12 ? 3 : span > 6 ? 2 : 1;
+  return vals.map((v, i) => (exact[i] && Math.round(Math.log10(v)) % every === 0 ? `1e${Math.round(Math.log10(v))}` : ''));
+}
+
 function fmt(v, unit) {
   if (v === null || v === undefined || !Number.isFinite(v)) return '—';
   const a = Math.abs(v);
@@ -104,7 +123,7 @@ export class Plots {
           { stroke: AXIS, grid: { stroke: GRID, width: 1 }, ticks: { stroke: GRID, width: 1 } },
           {
             stroke: AXIS, size: Y_AXIS_SIZE, grid: { stroke: GRID, width: 1 }, ticks: { stroke: GRID, width: 1 },
-            values: log ? (u, vals) => vals.map((v) => (v === null ? '' : v.toExponential(0))) : undefined,
+            values: log ? logTicks : linearTicks,
           },
         ],
         cursor: { sync: { key: 'riskspace' }, drag: { x: true, y: false, setScale: true }, points: { size: 6 } },

@@ -168,6 +168,15 @@ try {
   check(changed > 500, 'moving the slider changes the drawn pose', `${changed} colour channels changed`);
   const names = Object.keys(after.cursor);
   check(names.length === 4, 'four plots', names.join(', '));
+  const ticks = await page.evaluate(() => Object.fromEntries(Object.entries(window.riskspaceReport.plots).map(([n, u]) => [n, (u.axes[1]._values || []).filter((v) => v !== '')])));
+  // ... that read back as evenly spaced values on the linear axes (no "0, 0, 0", no "0.20, 0.23, 0.25").
+  const even = (v) => {
+    const x = v.map(Number);
+    return x.every(Number.isFinite) && x.slice(2).every((_, i) => Math.abs((x[i + 2] - x[i + 1]) - (x[i + 1] - x[i])) <= 1e-9 * Math.max(...x.map(Math.abs)));
+  };
+  check(Object.entries(ticks).every(([n, v]) => v.length >= 2 && new Set(v).size === v.length && (n === 'sigma_min' || even(v))),
+    'every plot\'s y axis has at least two distinct, evenly spaced tick labels',
+    Object.entries(ticks).map(([n, v]) => `${n}: ${v.join(' ')}`).join('; '));
   const cursorOk = names.every((n) => after.cursor[n].shown && Math.abs(after.cursor[n].left - after.cursor[n].expected) < 1.5 && after.cursor[n].left - before.cursor[n].left > 20);
   check(cursorOk, 'the plots\' cursors follow the slider', names.map((n) => `${n} ${before.cursor[n].left.toFixed(0)} → ${after.cursor[n].left.toFixed(0)} px`).join(', '));
 
