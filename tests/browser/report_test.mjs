@@ -297,11 +297,48 @@ try {
 
   check(consoleErrors.length === 0, 'no console errors', consoleErrors.slice(0, 5).join(' | '));
   check(foreign.length === 0, 'no request leaves the file', foreign.slice(0, 5).join(' '));
+
+  // ---- without WebGL (a remote desktop, a locked-down browser): the plots and the rest still work ----
+  await context.close();
+  const profile2 = mkdtempSync(join(tmpdir(), 'riskspace-report-test-'));
+  const plain = await chromium.launchPersistentContext(profile2, {
+    executablePath: chromiumPath,
+    headless: true,
+    viewport: { width: 1400, height: 1000 },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-webgl', '--disable-3d-apis', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync'],
+  });
+  try {
+    const p2 = plain.pages()[0] || (await plain.newPage());
+    const pageErrors = [];
+    p2.on('pageerror', (e) => pageErrors.push(String(e)));
+    await p2.goto(url, { waitUntil: 'load' });
+    await p2.waitForFunction(() => document.body.dataset.ready, null, { timeout: 30000 });
+    const noGl = await p2.evaluate(() => {
+      const R = window.riskspaceReport;
+      const t = R.data.frames.t[Math.floor(R.data.frames.t.length / 2)];
+      R.setTime(t);
+      const u = R.plots.min_distance;
+      const cursor = parseFloat(u.over.querySelector('.rs-time-cursor').style.left);
+      return {
+        ready: document.body.dataset.ready, replay: R.replay, plots: Object.keys(R.plots).length,
+        message: (document.querySelector('.rs-center') || {}).textContent || '', timeOk: Math.abs(R.getTime() - t) < 1e-9,
+        cursorOk: Math.abs(cursor - u.valToPos(t, 'x')) < 1.5, summaryRows: document.querySelectorAll('.rs-summary tbody tr').length,
+      };
+    });
+    check(noGl.ready === '1' && noGl.replay === null && /3D view unavailable/.test(noGl.message) && noGl.plots === 4 && noGl.timeOk &&
+          noGl.cursorOk && noGl.summaryRows === leaves.length && pageErrors.length === 0,
+    'without WebGL the page says so and the plots, their cursor and the summary still work',
+    `${noGl.message}; ${noGl.plots} plots, cursor ${noGl.cursorOk ? 'follows' : 'does not follow'}, ${noGl.summaryRows} summary rows, ${pageErrors.length} page errors`);
+  } finally {
+    await plain.close();
+    rmSync(profile2, { recursive: true, force: true });
+  }
 } catch (e) {
   failures.push(`exception: ${e && e.stack ? e.stack : e}`);
   console.log(`FAIL ${e && e.stack ? e.stack : e}`);
 } finally {
-  await context.close();
+  await context.close().catch(() => {});
   rmSync(profile, { recursive: true, force: true });
 }
 console.log(`${checks - failures.length} of ${checks} checks passed`);
