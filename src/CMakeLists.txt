@@ -49,7 +49,12 @@ find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(riskspace PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(riskspace PRIVATE -Wall -Wextra -Wpedantic)
 # MuJoCo for the dynamic plant (optional: without it, MujocoPlant reports that it is unavailable).
+option(RISKSPACE_REQUIRE_MUJOCO "Fail to configure without MuJoCo (scripts/test sets it)" OFF)
 find_package(mujoco QUIET)
+if(NOT mujoco_FOUND AND RISKSPACE_REQUIRE_MUJOCO)
+  message(FATAL_ERROR "riskspace: MuJoCo not found (its CMake package needs libmujoco-dev, libqhull-dev and "
+                      "libgl-dev); run scripts/install-deps")
+endif()
 if(mujoco_FOUND)
   target_link_libraries(riskspace PRIVATE mujoco::mujoco)
   target_compile_definitions(riskspace PRIVATE RISKSPACE_HAVE_MUJOCO=1)
