@@ -14,6 +14,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "riskspace/scenario.hpp"
 
 namespace riskspace {
@@ -21,89 +22,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
-
-CliRun shell(const std::string& command) {
-  CliRun r;
-  const std::string cmd = command + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-CliRun run(const std::string& args) { return shell(std::string(RISKSPACE_CLI) + " " + args); }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
-
-// A CSV file as columns of text.
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int col(const std::string& name) const {
-    for (size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    return -1;
-  }
-  double num(size_t row, const std::string& name) const { return std::stod(rows[row][static_cast<size_t>(col(name))]); }
-};
-
-std::vector<std::string> splitCsvLine(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-Csv readCsv(const fs::path& p) {
-  Csv c;
-  std::ifstream in(p);
-  std::string line;
-  if (std::getline(in, line)) c.header = splitCsvLine(line);
-  while (std::getline(in, line))
-    if (!line.empty()) c.rows.push_back(splitCsvLine(line));
-  return c;
-}
-
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("riskspace_cli_run_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-  std::string str(const std::string& sub) const { return (path_ / sub).string(); }
-
- private:
-  static inline int counter_ = 0;
-  fs::path path_;
-};
+using test::CliRun;
+using test::Csv;
+using test::readCsv;
+using test::readJson;
+using test::run;
+using test::shell;
+using test::slurp;
+using test::TempDir;
 
 const std::string kExperiment1 = RISKSPACE_SOURCE_DIR "/scenarios/paper/experiment1.yaml";
 

@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "alloc_counter.hpp"
+#include "planar_arm.hpp"
 #include "riskspace/errors.hpp"
 #include "riskspace/human.hpp"
 #include "riskspace/robots.hpp"
@@ -441,30 +442,7 @@ TEST(HumanTrack, BadOptionsAreInputErrors) {
 
 // ---- the simulator on stale data -------------------------------------------------------------------------
 
-// A planar arm of three revolute joints about z (links of 0.4 m along x, capsules of 3 cm).
-Model planarArm() {
-  ModelBuilder b("planar3", "human_test");
-  Link base;
-  base.name = "base";
-  b.addLink(base);
-  std::string parent = "base";
-  for (int i = 0; i < 3; ++i) {
-    Link l;
-    l.name = "link" + std::to_string(i + 1);
-    l.parent_name = parent;
-    l.joint.name = "joint" + std::to_string(i + 1);
-    l.joint.type = JointType::Revolute;
-    l.joint.axis = Vector3d::UnitZ();
-    if (i > 0) l.joint.origin.translation() = Vector3d(0.4, 0, 0);
-    l.joint.limits.has_position = true;
-    l.joint.limits.lower = -3.0;
-    l.joint.limits.upper = 3.0;
-    l.bodies.push_back(CollisionBody{l.name + "/0", Capsule{Vector3d::Zero(), Vector3d(0.4, 0, 0), 0.03}, "test"});
-    b.addLink(l);
-    parent = l.name;
-  }
-  return b.build();
-}
+using test::planarArm;
 
 // Adds a tracked person (its segments as scene bodies) to a configuration.
 void addHuman(SimulationConfig& c, const std::string& name, std::shared_ptr<const HumanTrack> track) {

@@ -8,28 +8,14 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "cli_support.hpp"
 #include "riskspace/human_recording.hpp"
 
 namespace riskspace {
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(RISKSPACE_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using test::CliRun;
+using test::run;
 
 const std::string kHumans = std::string(RISKSPACE_SOURCE_DIR) + "/data/humans/";
 

@@ -15,6 +15,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/risk.hpp"
 #include "riskspace/scenario.hpp"
@@ -25,30 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(RISKSPACE_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::CliRun;
+using test::run;
+using test::slurp;
 
 // The JSON document inside the report.
 json reportData(const fs::path& html) {
@@ -62,50 +42,9 @@ json reportData(const fs::path& html) {
   return json::parse(text);
 }
 
-struct Series {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  size_t col(const std::string& c) const {
-    for (size_t i = 0; i < header.size(); ++i)
-      if (header[i] == c) return i;
-    ADD_FAILURE() << "no column " << c;
-    return 0;
-  }
-  double num(size_t r, const std::string& c) const { return std::stod(rows[r][col(c)]); }
-};
-
-Series readCsv(const fs::path& p) {
-  Series s;
-  std::ifstream in(p);
-  std::string line;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> out;
-    std::stringstream ss(l);
-    std::string f;
-    while (std::getline(ss, f, ',')) out.push_back(f);
-    if (!l.empty() && l.back() == ',') out.emplace_back();
-    return out;
-  };
-  std::getline(in, line);
-  s.header = split(line);
-  while (std::getline(in, line))
-    if (!line.empty()) s.rows.push_back(split(line));
-  return s;
-}
-
-class TempDir {
- public:
-  TempDir() : path_(fs::temp_directory_path() / ("riskspace_report_test_" + std::to_string(::getpid()) + "_" + std::to_string(n_++))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  static inline int n_ = 0;
-  fs::path path_;
-};
+using test::Csv;
+using test::readCsv;
+using test::TempDir;
 
 const std::string kExperiment1 = RISKSPACE_SOURCE_DIR "/scenarios/paper/experiment1.yaml";
 
@@ -136,7 +75,7 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
 
   // Frames: 30 per simulated second, 120 while a pair is active, at most 60 per second over the run; the
   // first and last rows and the closest approach included, in time order.
-  const Series ts = readCsv(run_dir / "timeseries.csv");
+  const Csv ts = readCsv(run_dir / "timeseries.csv");
   const json& f = d["frames"];
   const size_t nf = f["t"].size();
   EXPECT_LE(nf, static_cast<size_t>(60 * 4));
@@ -174,7 +113,7 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
   ASSERT_EQ(d["pairs"].size(), space.pairs().size());
   for (size_t i = 0; i < space.pairs().size(); ++i) EXPECT_EQ(d["pairs"][i]["name"], space.pairs()[i].name) << i;
   {
-    const Series pc = readCsv(run_dir / "pairs.csv");
+    const Csv pc = readCsv(run_dir / "pairs.csv");
     for (size_t k = 0; k < nf; ++k) {
       const double t = f["t"][k].get<double>();
       std::vector<std::array<double, 3>> want, got;  // pair, distance, r_plus
@@ -242,7 +181,7 @@ TEST(Report, ALongRunStaysSmall) {
   const json d = reportData(dir.path() / "long.html");
   EXPECT_LE(d["frames"]["t"].size(), 60u * 60);
   EXPECT_LE(d["series"]["t"].size(), 20000u);
-  const Series ts = readCsv(run_dir / "timeseries.csv");
+  const Csv ts = readCsv(run_dir / "timeseries.csv");
   ASSERT_EQ(ts.rows.size(), 12001u);  // the CSV stays complete
   double min_shown = INFINITY, min_logged = INFINITY;
   for (const auto& v : d["series"]["min_distance"])

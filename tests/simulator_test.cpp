@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "alloc_counter.hpp"
+#include "planar_arm.hpp"
 #include "riskspace/errors.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/robots.hpp"
@@ -26,34 +27,7 @@ using Eigen::VectorXd;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A planar arm of three revolute joints about z, links of 0.4 m along x, each a capsule of radius 3 cm.
-// Cheap to evaluate, and its motion is easy to predict.
-Model planarArm(const Vector3d& velocity_limits = Vector3d::Constant(kInf),
-                const Vector3d& acceleration_limits = Vector3d::Constant(kInf)) {
-  ModelBuilder b("planar3", "simulator_test");
-  Link base;
-  base.name = "base";
-  b.addLink(base);
-  std::string parent = "base";
-  for (int i = 0; i < 3; ++i) {
-    Link l;
-    l.name = "link" + std::to_string(i + 1);
-    l.parent_name = parent;
-    l.joint.name = "joint" + std::to_string(i + 1);
-    l.joint.type = JointType::Revolute;
-    l.joint.axis = Vector3d::UnitZ();
-    if (i > 0) l.joint.origin.translation() = Vector3d(0.4, 0, 0);
-    l.joint.limits.has_position = true;
-    l.joint.limits.lower = -3.0;
-    l.joint.limits.upper = 3.0;
-    l.joint.limits.velocity = velocity_limits[i];
-    l.joint.limits.acceleration = acceleration_limits[i];
-    l.bodies.push_back(CollisionBody{l.name + "/0", Capsule{Vector3d::Zero(), Vector3d(0.4, 0, 0), 0.03}, "test"});
-    b.addLink(l);
-    parent = l.name;
-  }
-  return b.build();
-}
+using test::planarArm;
 
 // Joint impedance to `setpoint`, no avoidance, no environment, no self or joint-limit pairs.
 SimulationConfig config(const Model& m, const VectorXd& q0, const VectorXd& setpoint, double omega) {
