@@ -15,8 +15,18 @@ add_custom_command(
   COMMENT "Embedding built-in robot files"
   VERBATIM)
 
-add_library(riskspace SHARED
+# Three libraries that show the architecture and enforce it (docs/architecture.md):
+#   riskspace::core  models, kinematics, geometry, scene, risk space, the avoidance laws and the cycle object,
+#                    nominal controllers, trajectories, the human body and sensing models. Eigen only: a
+#                    robot driver links this alone.
+#   riskspace::sim   the simulator and the MuJoCo plant (MuJoCo private).
+#   riskspace::io    files: URDF, DH, robot and scenario YAML, the built-in robots, human recording readers
+#                    and writer, the run folder (urdfdom, yaml-cpp, nlohmann_json private). It links sim
+#                    because a scenario file describes a simulation and a run folder records one.
+# riskspace::riskspace is all three (existing users keep working).
+set(riskspace_core_sources
   errors.cpp
+  format.cpp
   shapes.cpp
   model.cpp
   kinematics.cpp
@@ -28,26 +38,51 @@ add_library(riskspace SHARED
   nominal.cpp
   trajectory.cpp
   baselines.cpp
+  human_skeleton.cpp
+  human.cpp)
+set(riskspace_sim_sources
   mujoco_plant.cpp
-  simulator.cpp
-  scenario.cpp
-  recording.cpp
-  human_recording.cpp
-  human.cpp
+  simulator.cpp)
+set(riskspace_io_sources
   yaml_util.cpp
   robot_yaml.cpp
   urdf.cpp
   dh.cpp
   robots.cpp
+  scenario.cpp
+  recording.cpp
+  human_recording.cpp
   ${embedded_cpp})
-add_library(riskspace::riskspace ALIAS riskspace)
-target_include_directories(riskspace
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_features(riskspace PUBLIC cxx_std_20)
+
+function(riskspace_library name)
+  add_library(riskspace_${name} SHARED ${ARGN})
+  add_library(riskspace::${name} ALIAS riskspace_${name})
+  target_include_directories(riskspace_${name}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_features(riskspace_${name} PUBLIC cxx_std_20)
+  target_compile_options(riskspace_${name} PRIVATE -Wall -Wextra -Wpedantic)
+  set_target_properties(riskspace_${name} PROPERTIES
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+    EXPORT_NAME ${name} INSTALL_RPATH "$ORIGIN")  # the three find each other where they are installed
+endfunction()
+
+riskspace_library(core ${riskspace_core_sources})
+target_link_libraries(riskspace_core PUBLIC Eigen3::Eigen)
+
+riskspace_library(sim ${riskspace_sim_sources})
+target_link_libraries(riskspace_sim PUBLIC riskspace_core)
+
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(riskspace PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json)
-target_compile_options(riskspace PRIVATE -Wall -Wextra -Wpedantic)
+riskspace_library(io ${riskspace_io_sources})
+target_link_libraries(riskspace_io PUBLIC riskspace_core riskspace_sim
+                      PRIVATE urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json)
+
+add_library(riskspace INTERFACE)
+add_library(riskspace::riskspace ALIAS riskspace)
+target_link_libraries(riskspace INTERFACE riskspace_core riskspace_sim riskspace_io)
+set_target_properties(riskspace PROPERTIES EXPORT_NAME riskspace)
+
 # MuJoCo for the dynamic plant (optional: without it, MujocoPlant reports that it is unavailable).
 option(RISKSPACE_REQUIRE_MUJOCO "Fail to configure without MuJoCo (scripts/test sets it)" OFF)
 find_package(mujoco QUIET)
@@ -56,17 +91,18 @@ if(NOT mujoco_FOUND AND RISKSPACE_REQUIRE_MUJOCO)
                       "libgl-dev); run scripts/install-deps")
 endif()
 if(mujoco_FOUND)
-  target_link_libraries(riskspace PRIVATE mujoco::mujoco)
-  target_compile_definitions(riskspace PRIVATE RISKSPACE_HAVE_MUJOCO=1)
+  # The plant edits the URDF with TinyXML before MuJoCo compiles it (urdfdom's dependency, so present).
+  find_library(RISKSPACE_TINYXML_LIBRARY tinyxml REQUIRED)
+  find_path(RISKSPACE_TINYXML_INCLUDE tinyxml.h REQUIRED)
+  target_include_directories(riskspace_sim PRIVATE ${RISKSPACE_TINYXML_INCLUDE})
+  target_link_libraries(riskspace_sim PRIVATE mujoco::mujoco ${RISKSPACE_TINYXML_LIBRARY})
+  target_compile_definitions(riskspace_sim PRIVATE RISKSPACE_HAVE_MUJOCO=1)
   set(RISKSPACE_HAVE_MUJOCO ON PARENT_SCOPE)
   message(STATUS "riskspace: MuJoCo ${mujoco_VERSION} found, dynamic plant enabled")
 else()
   message(STATUS "riskspace: MuJoCo not found, dynamic plant disabled")
 endif()
-set_target_properties(riskspace PROPERTIES
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-  EXPORT_NAME riskspace)
-install(TARGETS riskspace EXPORT riskspaceTargets
+install(TARGETS riskspace_core riskspace_sim riskspace_io riskspace EXPORT riskspaceTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

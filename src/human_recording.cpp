@@ -24,10 +24,7 @@ namespace {
 
 using Eigen::Vector3d;
 
-constexpr const char* kJointNames[kHumanJoints] = {
-    "head",         "neck",        "spine_shoulder", "spine_mid",   "pelvis",     "shoulder_left", "elbow_left",
-    "wrist_left",   "hand_left",   "shoulder_right", "elbow_right", "wrist_right", "hand_right",   "hip_left",
-    "knee_left",    "ankle_left",  "foot_left",      "hip_right",   "knee_right", "ankle_right",   "foot_right"};
+const char* jointName(int j) { return humanJointName(static_cast<HumanJoint>(j)); }
 
 constexpr int idx(HumanJoint j) { return static_cast<int>(j); }
 
@@ -223,7 +220,7 @@ void finish(HumanRecording& rec, std::vector<RawFrame>& raw, bool demote_constan
         ++samples;
       }
       if (!constant || samples < 2) continue;
-      std::string note = std::string(kJointNames[j]) + " is the same point " + vecText(*first) + " in all " +
+      std::string note = std::string(jointName(j)) + " is the same point " + vecText(*first) + " in all " +
                          std::to_string(samples) + " frames where it is present: the tracker does not track it";
       if (demote_constant_joints) {
         long demoted = 0;
@@ -400,8 +397,8 @@ const char* kStateNames[3] = {"missing", "inferred", "tracked"};
 
 std::vector<std::string> riskspaceColumnNames() {
   std::vector<std::string> names{"t"};
-  for (const char* j : kJointNames)
-    for (const char* suffix : {"_x", "_y", "_z", "_state"}) names.push_back(std::string(j) + suffix);
+  for (int j = 0; j < kHumanJoints; ++j)
+    for (const char* suffix : {"_x", "_y", "_z", "_state"}) names.push_back(std::string(jointName(j)) + suffix);
   return names;
 }
 
@@ -470,9 +467,9 @@ HumanRecording readRiskspaceCsv(const std::vector<TextLine>& lines, HumanRecordi
     if (n < 3) {
       std::string missing;
       for (int a = 0; a < 3; ++a)
-        if (c[static_cast<size_t>(a)] < 0) missing += (missing.empty() ? "" : ", ") + std::string(kJointNames[j]) + "_" + "xyz"[a];
-      throw InputError(rec.source, header.number, "header", kJointNames[j],
-                       "joint " + std::string(kJointNames[j]) + " lacks the column(s) " + missing);
+        if (c[static_cast<size_t>(a)] < 0) missing += (missing.empty() ? "" : ", ") + std::string(jointName(j)) + "_" + "xyz"[a];
+      throw InputError(rec.source, header.number, "header", jointName(j),
+                       "joint " + std::string(jointName(j)) + " lacks the column(s) " + missing);
     }
     rec.has[static_cast<size_t>(j)] = true;
   }
@@ -893,10 +890,10 @@ HumanRecording readBvh(const std::vector<TextLine>& lines, HumanRecording rec, d
   for (int j = 0; j < kHumanJoints; ++j) {
     if (source[static_cast<size_t>(j)] >= 0) {
       const BvhJoint& b = joints[static_cast<size_t>(source[static_cast<size_t>(j)])];
-      mapping += (mapping.empty() ? "" : ", ") + std::string(kJointNames[j]) + "=" +
+      mapping += (mapping.empty() ? "" : ", ") + std::string(jointName(j)) + "=" +
                  (b.end_site ? joints[static_cast<size_t>(b.parent)].name + " End Site" : b.name);
     } else {
-      missing += (missing.empty() ? "" : ", ") + std::string(kJointNames[j]);
+      missing += (missing.empty() ? "" : ", ") + std::string(jointName(j));
     }
   }
   rec.report.notes.push_back("BVH joints used: " + (mapping.empty() ? std::string("none") : mapping));
@@ -1006,17 +1003,6 @@ RecordingFormat detectFormat(const std::vector<TextLine>& lines, const std::stri
 
 }  // namespace
 
-const char* humanJointName(HumanJoint joint) {
-  const int i = static_cast<int>(joint);
-  return i >= 0 && i < kHumanJoints ? kJointNames[i] : "unknown";
-}
-
-HumanJoint humanJointFromName(const std::string& name) {
-  for (int i = 0; i < kHumanJoints; ++i)
-    if (name == kJointNames[i]) return static_cast<HumanJoint>(i);
-  return HumanJoint::Count;
-}
-
 HumanRecording readRecordingText(const std::string& text, const std::string& source, const RecordingOptions& options) {
   const std::vector<TextLine> lines = splitLines(text);
   bool blank = true;
@@ -1063,7 +1049,7 @@ std::string writeRiskspaceCsv(const HumanRecording& recording) {
     if (!recording.has[static_cast<size_t>(j)]) continue;
     for (const char* suffix : {"_x", "_y", "_z", "_state"}) {
       out += ',';
-      out += kJointNames[j];
+      out += jointName(j);
       out += suffix;
     }
   }
