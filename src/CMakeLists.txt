@@ -38,6 +38,8 @@ set(riskspace_core_sources
   nominal.cpp
   trajectory.cpp
   baselines.cpp
+  avoidance.cpp
+  timing.cpp
   human_skeleton.cpp
   human.cpp)
 set(riskspace_sim_sources

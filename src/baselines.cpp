@@ -3,49 +3,98 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
+#include <string>
+
+#include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 
 namespace riskspace {
+namespace {
 
-Baselines::Baselines(const RiskSpace& space)
-    : svd_(static_cast<int>(space.pairs().size()), space.model().dof()),
-      y_(static_cast<Eigen::Index>(space.pairs().size())),
-      w_(space.model().dof()),
-      task_(space.model().dof()),
-      jd_(space.model().dof()),
-      jac_(3, space.model().dof()) {}
+void nonNegative(const std::string& src, double v, const char* name) {
+  if (!(v >= 0) || !std::isfinite(v)) throw InputError(src, 0, name, formatNumber(v), "must be non-negative and finite");
+}
 
-void Baselines::transposeJacobian(const RiskWorkspace& risk, const Eigen::Ref<const Eigen::MatrixXd>& Jx,
-                                  const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err, const TransposeJacobianParams& p,
-                                  Eigen::Ref<Eigen::VectorXd> qdd_out) {
+void positive(const std::string& src, double v, const char* name) {
+  if (!(v > 0) || !std::isfinite(v)) throw InputError(src, 0, name, formatNumber(v), "must be positive and finite");
+}
+
+const RiskSpace& checked(const std::shared_ptr<const RiskSpace>& space, const char* what) {
+  if (!space) throw InputError(what, 0, "space", "", "no risk space given");
+  return *space;
+}
+
+}  // namespace
+
+// ---- transpose Jacobian (Eq. 34) --------------------------------------------------------------------------
+
+TransposeJacobianLaw::TransposeJacobianLaw(std::shared_ptr<const RiskSpace> space, const TransposeJacobianParams& params)
+    : space_(std::move(space)), params_(params) {
+  const std::string src = "transpose_jacobian parameters";
+  checked(space_, src.c_str());
+  nonNegative(src, params_.k_r, "k_r");
+  nonNegative(src, params_.b_r, "b_r");
+  nonNegative(src, params_.k_x, "k_x");
+  nonNegative(src, params_.b_x, "b_x");
+  if (!(params_.rank_tolerance >= 0 && params_.rank_tolerance < 1))
+    throw InputError(src, 0, "rank_tolerance", formatNumber(params_.rank_tolerance), "must be in [0, 1)");
+}
+
+TransposeJacobianWorkspace::TransposeJacobianWorkspace(const TransposeJacobianLaw& law)
+    : svd(static_cast<int>(law.space().pairs().size()), law.space().model().dof()),
+      y(static_cast<Eigen::Index>(law.space().pairs().size())),
+      task(law.space().model().dof()) {}
+
+void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, const RiskWorkspace& risk,
+             const Eigen::Ref<const Eigen::MatrixXd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
+             Eigen::Ref<Eigen::VectorXd> qdd_out) noexcept {
+  const TransposeJacobianParams& p = law.params();
   const int m = risk.m;
   // Task term J_xᵀ(−K_x x̃ − B_x ẋ̃).
   const Eigen::Vector3d f = -p.k_x * x_err - p.b_x * xd_err;
-  task_.noalias() = Jx.transpose() * f;
+  ws.task.noalias() = Jx.transpose() * f;
+  ws.svd.compute(risk.J, m);
   if (m == 0) {
-    qdd_out = task_;
+    qdd_out = ws.task;
     return;
   }
   // (I − J⁺J) = I − V_r V_rᵀ over the singular values above the tolerance.
-  svd_.compute(risk.J, m);
-  const auto V = svd_.V();
-  const auto s = svd_.singularValues();
-  qdd_out = task_;
-  for (int i = 0; i < svd_.rank(); ++i)
-    if (s[i] > p.rank_tolerance * s[0]) qdd_out -= V.col(i) * V.col(i).dot(task_);
+  const auto V = ws.svd.V();
+  const auto s = ws.svd.singularValues();
+  qdd_out = ws.task;
+  for (int i = 0; i < ws.svd.rank(); ++i)
+    if (s[i] > p.rank_tolerance * s[0]) qdd_out -= V.col(i) * V.col(i).dot(ws.task);
   // Risk term Jᵀ(−k_r r_+ − b_r ṙ_+).
-  y_.head(m) = -p.k_r * risk.r_plus.head(m) - p.b_r * risk.rdot_plus.head(m);
-  qdd_out.noalias() += risk.J.topRows(m).transpose() * y_.head(m);
+  ws.y.head(m) = -p.k_r * risk.r_plus.head(m) - p.b_r * risk.rdot_plus.head(m);
+  qdd_out.noalias() += risk.J.topRows(m).transpose() * ws.y.head(m);
 }
 
-void Baselines::velocityLevel(const RiskSpace& space, const RiskWorkspace& risk, const Eigen::Ref<const Eigen::MatrixXd>& Jx,
-                              const Eigen::Vector3d& x_err,
-                              const VelocityLevelParams& p, Eigen::Ref<Eigen::VectorXd> qd_out) {
+// ---- velocity level (Eq. 35-36) ---------------------------------------------------------------------------
+
+VelocityLevelLaw::VelocityLevelLaw(std::shared_ptr<const RiskSpace> space, const VelocityLevelParams& params)
+    : space_(std::move(space)), params_(params) {
+  const std::string src = "velocity_level parameters";
+  checked(space_, src.c_str());
+  nonNegative(src, params_.v0, "v0");
+  positive(src, params_.d_m, "d_m");
+  positive(src, params_.n, "n");
+  nonNegative(src, params_.k_x, "k_x");
+}
+
+VelocityLevelWorkspace::VelocityLevelWorkspace(const VelocityLevelLaw& law)
+    : task(law.space().model().dof()), jd(law.space().model().dof()), jac(3, law.space().model().dof()) {}
+
+void command(const VelocityLevelLaw& law, VelocityLevelWorkspace& ws, const RiskWorkspace& risk,
+             const Eigen::Ref<const Eigen::MatrixXd>& Jx, const Eigen::Vector3d& x_err,
+             Eigen::Ref<Eigen::VectorXd> qd_out) noexcept {
+  const RiskSpace& space = law.space();
+  const VelocityLevelParams& p = law.params();
   const Model& model = space.model();
   // Task term J_x† (−K_x x̃), J_x† = J_xᵀ (J_x J_xᵀ)⁻¹.
   const Eigen::Matrix3d JJt = Jx * Jx.transpose();
   const Eigen::Vector3d z = JJt.partialPivLu().solve(-p.k_x * x_err);
-  task_.noalias() = Jx.transpose() * z;
-  // The closest robot-environment pair, exactly.
+  ws.task.noalias() = Jx.transpose() * z;
+  // The closest visible robot-environment pair, exactly.
   int best = -1;
   DistanceResult g;
   double dmin = std::numeric_limits<double>::infinity();
@@ -53,6 +102,7 @@ void Baselines::velocityLevel(const RiskSpace& space, const RiskWorkspace& risk,
     const RiskPair& pr = space.pairs()[k];
     if (pr.kind != PairKind::Environment) continue;
     const PairState& ps = risk.pairs[k];
+    if (ps.hidden) continue;
     if (ps.evaluated) {
       if (ps.distance < dmin) {
         dmin = ps.distance;
@@ -68,25 +118,25 @@ void Baselines::velocityLevel(const RiskSpace& space, const RiskWorkspace& risk,
       }
     }
   }
-  closest_ = dmin;
+  ws.closest = dmin;
   if (best < 0) {
-    lambda_ = 0;
-    qd_out = task_;
+    ws.lambda = 0;
+    qd_out = ws.task;
     return;
   }
   // ∂d/∂q = nᵀ(j_B − j_A), j_B = 0 for the environment.
   const int la = space.robotBodies()[static_cast<size_t>(space.pairs()[static_cast<size_t>(best)].body_a)].link;
-  pointJacobian(model, risk.kinematics, la, g.core_a, jac_);
-  jd_.noalias() = -(jac_.transpose() * g.normal);
-  const double jj = jd_.squaredNorm();
-  lambda_ = dmin >= p.d_m ? std::pow(p.d_m / dmin, p.n) : 1.0;
+  pointJacobian(model, risk.kinematics, la, g.core_a, ws.jac);
+  ws.jd.noalias() = -(ws.jac.transpose() * g.normal);
+  const double jj = ws.jd.squaredNorm();
+  ws.lambda = dmin >= p.d_m ? std::pow(p.d_m / dmin, p.n) : 1.0;
   if (jj <= 0) {
-    qd_out = task_;
+    qd_out = ws.task;
     return;
   }
   // q̇ = λ J† v_0 + (I − λ J† J) task, J† = Jᵀ / (J Jᵀ).
-  qd_out = task_ - lambda_ * jd_ * (jd_.dot(task_) / jj);
-  qd_out += (lambda_ * p.v0 / jj) * jd_;
+  qd_out = ws.task - ws.lambda * ws.jd * (ws.jd.dot(ws.task) / jj);
+  qd_out += (ws.lambda * p.v0 / jj) * ws.jd;
 }
 
 }  // namespace riskspace

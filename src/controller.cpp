@@ -5,6 +5,7 @@
 #include <string>
 
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 
 namespace riskspace {
 
@@ -31,6 +32,7 @@ const char* controlStatusName(ControlStatus status) {
     case ControlStatus::Ok: return "ok";
     case ControlStatus::NonFiniteState: return "non_finite_state";
     case ControlStatus::NonFiniteScene: return "non_finite_scene";
+    case ControlStatus::SceneMismatch: return "scene_mismatch";
     case ControlStatus::NonFiniteNominal: return "non_finite_nominal";
     case ControlStatus::NumericalFailure: return "numerical_failure";
   }
@@ -55,19 +57,24 @@ ImpedanceGains ImpedanceGains::fromBandwidth(double omega, double zeta) {
   return g;
 }
 
-VirtualImpedance::VirtualImpedance(RiskSpace space, const VicParams& params) : space_(std::move(space)), params_(params) {
+VirtualImpedance::VirtualImpedance(RiskSpace space, const VicParams& params)
+    : VirtualImpedance(std::make_shared<const RiskSpace>(std::move(space)), params) {}
+
+VirtualImpedance::VirtualImpedance(std::shared_ptr<const RiskSpace> space, const VicParams& params)
+    : space_(std::move(space)), params_(params) {
   const std::string src = "controller parameters";
+  if (!space_) throw InputError(src, 0, "space", "", "no risk space given");
   auto positive = [&](double v, const char* name) {
-    if (!(v > 0) || !std::isfinite(v)) throw InputError(src, 0, name, std::to_string(v), "must be positive and finite");
+    if (!(v > 0) || !std::isfinite(v)) throw InputError(src, 0, name, formatNumber(v), "must be positive and finite");
   };
   positive(params_.gains.k_r, "k_r");
   positive(params_.gains.b_r, "b_r");
   positive(params_.sigma_threshold, "sigma_threshold");
   positive(params_.qdot_threshold, "qdot_threshold");
   if (!(params_.brake_gain >= 0) || !std::isfinite(params_.brake_gain))
-    throw InputError(src, 0, "brake_gain", std::to_string(params_.brake_gain), "must be non-negative and finite");
-  if (space_.model().dof() > kMaxDof)
-    throw InputError(src, 0, "robot", std::to_string(space_.model().dof()) + " dofs",
+    throw InputError(src, 0, "brake_gain", formatNumber(params_.brake_gain), "must be non-negative and finite");
+  if (space_->model().dof() > kMaxDof)
+    throw InputError(src, 0, "robot", std::to_string(space_->model().dof()) + " dofs",
                      "at most " + std::to_string(kMaxDof) + " dofs are supported");
 }
 
@@ -105,6 +112,7 @@ ControlStatus evaluate(const VirtualImpedance& vic, VicWorkspace& ws, const Eige
     case RiskStatus::Ok: return ws.telemetry.status = ControlStatus::Ok;
     case RiskStatus::NonFiniteState: return ws.telemetry.status = ControlStatus::NonFiniteState;
     case RiskStatus::NonFiniteScene: return ws.telemetry.status = ControlStatus::NonFiniteScene;
+    case RiskStatus::SceneMismatch: return ws.telemetry.status = ControlStatus::SceneMismatch;
   }
   return ws.telemetry.status = ControlStatus::NumericalFailure;
 }

@@ -448,4 +448,52 @@ void HumanTrack::sensed(double t, HumanSnapshot& out) const noexcept {
   }
 }
 
+HumanBodies addPersonToScene(Scene& scene, const std::string& name, std::shared_ptr<const HumanTrack> track) {
+  if (name.empty()) throw InputError("scene", 0, "person", "", "a tracked person needs a name");
+  if (!track) throw InputError("scene", 0, name, "", "a tracked person without a track");
+  if (track->segments().empty())
+    throw InputError(track->recording().source, 0, name, "",
+                     "the recording gives no body part to track (" +
+                         (track->notes().empty() ? std::string("no joints") : track->notes().back()) + ")");
+  for (const HumanSegmentSpec& sp : track->segments()) {
+    const std::string body = name + "/" + humanSegmentName(sp.segment);
+    if (scene.bodyIndex(body) >= 0) throw InputError("scene", 0, name, body, "two environment bodies have this name");
+  }
+  HumanBodies hb;
+  hb.name = name;
+  hb.track = track;
+  HumanSnapshot first;
+  track->truth(track->startTime(), first);
+  for (const HumanSegmentSpec& sp : track->segments()) {
+    EnvironmentBody eb;
+    eb.name = name + "/" + humanSegmentName(sp.segment);
+    const HumanSegmentState& s0 = first.segments[static_cast<size_t>(sp.segment)];
+    const double length = std::max(1e-3, (s0.p1 - s0.p0).norm());
+    eb.shape = Capsule{Vector3d::Zero(), Vector3d(length, 0, 0), sp.radius};
+    hb.bodies.push_back(static_cast<int>(scene.bodies.size()));
+    scene.bodies.push_back(std::move(eb));
+  }
+  return hb;
+}
+
+bool placePerson(const HumanBodies& person, const Scene& scene, const HumanSnapshot& snap, SceneState& st) noexcept {
+  const auto& segs = person.track->segments();
+  const bool present = snap.status != HumanStatus::Absent;
+  bool hidden = false;
+  for (size_t i = 0; i < segs.size() && i < person.bodies.size(); ++i) {
+    const int b = person.bodies[i];
+    const HumanSegmentState& s = snap.segments[static_cast<size_t>(segs[i].segment)];
+    const bool vis = present && s.visible;
+    hidden |= present && !s.visible;
+    if (!vis) {
+      st.setVisible(b, false);
+      continue;
+    }
+    st.setEnds(b, s.p0, s.p1, s.v0, s.v1, s.a0, s.a1);
+    const Capsule* c = std::get_if<Capsule>(&scene.bodies[static_cast<size_t>(b)].shape);
+    st.bodies[static_cast<size_t>(b)].radius_offset = s.radius - (c ? c->radius : segs[i].radius);
+  }
+  return hidden;
+}
+
 }  // namespace riskspace

@@ -573,6 +573,11 @@ void MujocoPlant::setEnvironment(const SceneState& scene) {
     const EnvInfo& info = I.env[i];
     mjtNum* pos = I.d->mocap_pos + 3 * info.mocap;
     mjtNum* quat = I.d->mocap_quat + 4 * info.mocap;
+    if (!bm.visible) {  // not there: far beyond every robot geom (no contact), as it was oriented
+      pos[0] = 1e6 + 10.0 * static_cast<double>(i);
+      pos[1] = pos[2] = 1e6;
+      continue;
+    }
     if (bm.free_ends && info.kind != EnvKind::Rigid) {
       if (!(bm.p0.allFinite() && bm.p1.allFinite())) continue;  // keep the last placement
       if (info.kind == EnvKind::Sphere) {

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 #include "riskspace/shapes.hpp"
 
 namespace riskspace {
@@ -45,6 +46,7 @@ const char* riskStatusName(RiskStatus status) {
     case RiskStatus::Ok: return "ok";
     case RiskStatus::NonFiniteState: return "non_finite_state";
     case RiskStatus::NonFiniteScene: return "non_finite_scene";
+    case RiskStatus::SceneMismatch: return "scene_mismatch";
   }
   return "?";
 }
@@ -104,16 +106,16 @@ WorldShape environmentWorldShape(const RiskSpace& space, const SceneState& scene
 // ---- construction ---------------------------------------------------------------------------------------
 
 RiskSpace::RiskSpace(const Model& model, const Scene& scene, const RiskOptions& options)
-    : model_(model), scene_(scene), options_(options) {
+    : model_(model), scene_(scene), layout_(scene.layout()), options_(options) {
   const std::string src = "risk options";
   if (!(options_.cartesian_buffer > 0) || !std::isfinite(options_.cartesian_buffer))
-    throw InputError(src, 0, "cartesian_buffer", std::to_string(options_.cartesian_buffer), "must be positive");
+    throw InputError(src, 0, "cartesian_buffer", formatNumber(options_.cartesian_buffer), "must be positive");
   if (!(options_.self_buffer > 0) || !std::isfinite(options_.self_buffer))
-    throw InputError(src, 0, "self_buffer", std::to_string(options_.self_buffer), "must be positive");
+    throw InputError(src, 0, "self_buffer", formatNumber(options_.self_buffer), "must be positive");
   if (!(options_.joint_buffer > 0) || !std::isfinite(options_.joint_buffer))
-    throw InputError(src, 0, "joint_buffer", std::to_string(options_.joint_buffer), "must be positive");
+    throw InputError(src, 0, "joint_buffer", formatNumber(options_.joint_buffer), "must be positive");
   if (!(options_.min_core_distance > 0))
-    throw InputError(src, 0, "min_core_distance", std::to_string(options_.min_core_distance), "must be positive");
+    throw InputError(src, 0, "min_core_distance", formatNumber(options_.min_core_distance), "must be positive");
   for (const auto& [a, b] : options_.excluded) {
     for (const std::string& name : {a, b})
       if (model_.linkIndex(name) < 0 && scene_.bodyIndex(name) < 0)
@@ -170,7 +172,7 @@ RiskSpace::RiskSpace(const Model& model, const Scene& scene, const RiskOptions& 
                            std::string* why) {
     const double d0 = distance(a0, b0).distance, dh = distance(ah, bh).distance;
     if (d0 < 0 || dh < 0) {
-      *why = "overlap at rest (distance " + std::to_string(d0) + " m at zero, " + std::to_string(dh) + " m at home)";
+      *why = "overlap at rest (distance " + formatSignificant(d0) + " m at zero, " + formatSignificant(dh) + " m at home)";
       return true;
     }
     return false;
@@ -317,6 +319,7 @@ void clearActive(RiskWorkspace& ws) {
   for (auto& p : ws.pairs) {
     p.active = false;
     p.evaluated = false;
+    p.hidden = false;
     p.r = 0;
   }
 }
@@ -329,8 +332,12 @@ RiskStatus evaluateRisk(const RiskSpace& space, RiskWorkspace& ws, const Eigen::
   const RiskOptions& opt = space.options();
   const int n = model.dof();
   constexpr double inf = std::numeric_limits<double>::infinity();
-  ws.min_distance = ws.min_self_distance = ws.min_joint_margin = inf;
+  ws.min_evaluated_distance = ws.min_evaluated_self_distance = ws.min_joint_margin = inf;
   ws.evaluated_pairs = 0;
+  if (scene.layout != space.sceneLayout() || scene.bodies.size() != ws.env_shapes.size()) {
+    clearActive(ws);
+    return ws.status = RiskStatus::SceneMismatch;
+  }
   if (!q.allFinite() || !qd.allFinite()) {
     clearActive(ws);
     return ws.status = RiskStatus::NonFiniteState;
@@ -361,6 +368,7 @@ RiskStatus evaluateRisk(const RiskSpace& space, RiskWorkspace& ws, const Eigen::
     const RiskPair& p = pairs[k];
     PairState& ps = ws.pairs[k];
     ps.active = false;
+    ps.hidden = false;
     ps.r = 0.0;
     const double db = p.buffer, inv_db = 1.0 / db;
     Eigen::Ref<Eigen::RowVectorXd> Jr_row = ws.J_r.row(m);
@@ -378,6 +386,12 @@ RiskStatus evaluateRisk(const RiskSpace& space, RiskWorkspace& ws, const Eigen::
       rdot = sign * qd[p.dof] / db;
     } else {
       const bool self = p.kind == PairKind::Self;
+      if (!self && !scene.bodies[static_cast<size_t>(p.body_b)].visible) {
+        ps.evaluated = false;
+        ps.hidden = true;
+        ps.distance = inf;
+        continue;
+      }
       const WorldShape& A = ws.robot_shapes[static_cast<size_t>(p.body_a)];
       const WorldShape& B = self ? ws.robot_shapes[static_cast<size_t>(p.body_b)] : ws.env_shapes[static_cast<size_t>(p.body_b)];
       const Vector3d& cb_center = self ? ws.robot_centers[static_cast<size_t>(p.body_b)] : ws.env_centers[static_cast<size_t>(p.body_b)];
@@ -395,8 +409,8 @@ RiskStatus evaluateRisk(const RiskSpace& space, RiskWorkspace& ws, const Eigen::
       distance(A, B, &ps.geometry);
       const DistanceResult& g = ps.geometry;
       ps.distance = g.distance;
-      if (self) ws.min_self_distance = std::min(ws.min_self_distance, g.distance);
-      else ws.min_distance = std::min(ws.min_distance, g.distance);
+      if (self) ws.min_evaluated_self_distance = std::min(ws.min_evaluated_self_distance, g.distance);
+      else ws.min_evaluated_distance = std::min(ws.min_evaluated_distance, g.distance);
       if (g.distance >= db) continue;
 
       const Vector3d& nrm = g.normal;

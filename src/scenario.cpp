@@ -476,24 +476,14 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
   auto track = std::make_shared<const HumanTrack>(readRecording(path, ro), o, path);
   if (track->segments().empty())
     h.fail("the recording gives no body part to track (" + (track->notes().empty() ? std::string("no joints") : track->notes().back()) + ")");
-  HumanBodies hb;
-  hb.name = name;
-  hb.track = track;
-  HumanSnapshot first;
-  track->truth(track->startTime(), first);
   for (const HumanSegmentSpec& sp : track->segments()) {
-    EnvironmentBody eb;
-    eb.name = name + "/" + humanSegmentName(sp.segment);
-    if (c.scene.bodyIndex(eb.name) >= 0) b["name"].failValue(name, "two environment bodies have the name " + eb.name);
-    // The shape's length is the segment's at the first frame (the track moves both ends; only the MuJoCo
-    // plant's capsule keeps this length).
-    const HumanSegmentState& s0 = first.segments[static_cast<size_t>(sp.segment)];
-    const double length = std::max(1e-3, (s0.p1 - s0.p0).norm());
-    eb.shape = Capsule{Eigen::Vector3d::Zero(), Eigen::Vector3d(length, 0, 0), sp.radius};
+    const std::string body = name + "/" + humanSegmentName(sp.segment);
+    if (c.scene.bodyIndex(body) >= 0) b["name"].failValue(name, "two environment bodies have the name " + body);
+  }
+  HumanBodies hb = addPersonToScene(c.scene, name, track);
+  for (size_t i = 0; i < hb.bodies.size(); ++i) {
     BodyScript s;
     s.human = static_cast<int>(c.humans.size());
-    hb.bodies.push_back(static_cast<int>(c.scene.bodies.size()));
-    c.scene.bodies.push_back(eb);
     c.scripts.push_back(std::move(s));
   }
   c.humans.push_back(std::move(hb));

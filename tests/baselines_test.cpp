@@ -27,10 +27,16 @@ TEST(Baselines, MatchDenseEvaluationsOfEq34AndEq35) {
   person.translation() = Vector3d(0.75, 0.1, -0.3);
   person.linear() = Eigen::AngleAxisd(M_PI, Vector3d::UnitZ()).toRotationMatrix();
   test::addMannequin(scene, person);
-  const RiskSpace space(m, scene);
+  const auto shared = std::make_shared<const RiskSpace>(m, scene);
+  const RiskSpace& space = *shared;
   RiskWorkspace ws(space);
   SceneState st(scene);
-  Baselines base(space);
+  const TransposeJacobianParams tp;
+  const VelocityLevelParams vp;
+  const TransposeJacobianLaw tj_law(shared, tp);
+  const VelocityLevelLaw vl_law(shared, vp);
+  TransposeJacobianWorkspace tj_ws(tj_law);
+  VelocityLevelWorkspace vl_ws(vl_law);
   std::mt19937_64 rng(test::seed());
   Eigen::Matrix3Xd Jx(3, 6), ja(3, 6);
   double err_tj = 0, err_vl = 0;
@@ -42,9 +48,8 @@ TEST(Baselines, MatchDenseEvaluationsOfEq34AndEq35) {
     pointJacobian(m, ws.kinematics, m.flange(), x, Jx);
     const Vector3d xe = Vector3d::Random() * 0.1, xde = Vector3d::Random() * 0.1;
     // Eq. 34.
-    TransposeJacobianParams tp;
     VectorXd tj(6);
-    base.transposeJacobian(ws, Jx, xe, xde, tp, tj);
+    command(tj_law, tj_ws, ws, Jx, xe, xde, tj);
     VectorXd dense = Jx.transpose() * (-tp.k_x * xe - tp.b_x * xde);
     if (ws.m > 0) {
       const MatrixXd J = ws.J.topRows(ws.m);
@@ -58,9 +63,8 @@ TEST(Baselines, MatchDenseEvaluationsOfEq34AndEq35) {
     }
     err_tj = std::max(err_tj, (tj - dense).cwiseAbs().maxCoeff() / (1 + dense.norm()));
     // Eq. 35-36: the closest robot-environment pair, found here by brute force.
-    VelocityLevelParams vp;
     VectorXd vl(6);
-    base.velocityLevel(space, ws, Jx, xe, vp, vl);
+    command(vl_law, vl_ws, ws, Jx, xe, vl);
     double dmin = 1e300;
     DistanceResult g;
     int body = -1;
@@ -73,14 +77,14 @@ TEST(Baselines, MatchDenseEvaluationsOfEq34AndEq35) {
         body = p.body_a;
       }
     }
-    EXPECT_NEAR(base.lastClosestDistance(), dmin, 1e-12);
+    EXPECT_NEAR(vl_ws.closest, dmin, 1e-12);
     pointJacobian(m, ws.kinematics, space.robotBodies()[static_cast<size_t>(body)].link, g.core_a, ja);
     const MatrixXd Jd = -(g.normal.transpose() * ja);  // ∂d/∂q: the environment side does not move
     const double lambda = dmin >= vp.d_m ? std::pow(vp.d_m / dmin, vp.n) : 1.0;
     const VectorXd vdense = lambda * pinv(Jd) * VectorXd::Constant(1, vp.v0) +
                             (MatrixXd::Identity(6, 6) - lambda * pinv(Jd) * Jd) * pinv(Jx) * (-vp.k_x * xe);
     err_vl = std::max(err_vl, (vl - vdense).cwiseAbs().maxCoeff() / (1 + vdense.norm()));
-    EXPECT_NEAR(base.lastLambda(), lambda, 1e-12);
+    EXPECT_NEAR(vl_ws.lambda, lambda, 1e-12);
     ++checked;
   }
   std::printf("[ baseline ] %d states: TJ vs dense Eq. 34 %.2e, VL vs dense Eq. 35 %.2e (relative)\n", checked, err_tj, err_vl);

@@ -256,12 +256,12 @@ TEST(VirtualImpedance, ContinuousAsAPairActivates) {
     double lo = -0.3, hi = 0.0;  // shift toward the robot
     for (int it = 0; it < 200; ++it) {
       const double mid = 0.5 * (lo + hi);
-      st.setRigid(0, Isometry3d(Eigen::Translation3d(p0 + mid * Vector3d(s.scene.bodies[0].pose.translation() - s.kin.links[4].pose.translation()).normalized())));
+      st.setStill(0, Isometry3d(Eigen::Translation3d(p0 + mid * Vector3d(s.scene.bodies[0].pose.translation() - s.kin.links[4].pose.translation()).normalized())));
       evaluate(*s.vic, *s.ws, s.q, qd, st);
       const double rr = s.ws->risk.m ? s.ws->risk.r[0] : 0.0;
       (rr > r ? lo : hi) = mid;
     }
-    st.setRigid(0, Isometry3d(Eigen::Translation3d(p0 + hi * Vector3d(s.scene.bodies[0].pose.translation() - s.kin.links[4].pose.translation()).normalized())));
+    st.setStill(0, Isometry3d(Eigen::Translation3d(p0 + hi * Vector3d(s.scene.bodies[0].pose.translation() - s.kin.links[4].pose.translation()).normalized())));
     step(*s.vic, *s.ws, s.q, qd, st, qdd_o, qdd);
     ASSERT_EQ(s.ws->telemetry.m, 1);
     const double delta = (qdd - qdd_o).norm();
@@ -416,7 +416,7 @@ TEST(VirtualImpedance, ClosedLoopNeverEntersTheObstacleAndDecaysWithoutOvershoot
     for (int a = 0; a < ws.risk.m; ++a)
       if (vic.space().pairs()[static_cast<size_t>(ws.risk.active[static_cast<size_t>(a)])].kind == PairKind::Environment)
         r_obstacle = std::max(r_obstacle, ws.risk.r_plus[a]);
-    min_d = std::min(min_d, ws.risk.min_distance);
+    min_d = std::min(min_d, ws.risk.min_evaluated_distance);
     r_max = std::max(r_max, r_obstacle);
     if (i > 0 && r_obstacle > r_prev) rise = std::max(rise, r_obstacle - r_prev);
     r_prev = r_obstacle;

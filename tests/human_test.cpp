@@ -444,19 +444,12 @@ TEST(HumanTrack, BadOptionsAreInputErrors) {
 
 using test::planarArm;
 
-// Adds a tracked person (its segments as scene bodies) to a configuration.
+// Adds a tracked person (its segments as scene bodies) to a configuration, as the scenario loader does.
 void addHuman(SimulationConfig& c, const std::string& name, std::shared_ptr<const HumanTrack> track) {
-  HumanBodies h;
-  h.name = name;
-  h.track = track;
-  for (const HumanSegmentSpec& sp : track->segments()) {
-    EnvironmentBody eb;
-    eb.name = name + "/" + humanSegmentName(sp.segment);
-    eb.shape = Capsule{Vector3d::Zero(), Vector3d(0.3, 0, 0), sp.radius};
+  HumanBodies h = addPersonToScene(c.scene, name, track);
+  for (size_t i = 0; i < h.bodies.size(); ++i) {
     BodyScript s;
     s.human = static_cast<int>(c.humans.size());
-    h.bodies.push_back(static_cast<int>(c.scene.bodies.size()));
-    c.scene.bodies.push_back(eb);
     c.scripts.push_back(s);
   }
   c.humans.push_back(h);

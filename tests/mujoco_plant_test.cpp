@@ -257,17 +257,17 @@ TEST(MujocoContacts, SphereOnTheForearm) {
   // The forearm tube is [(0, 0, 0.007), (-0.3922, 0, 0.007)], radius 0.045, in the forearm frame: a ball
   // 0.06 m from its axis (on the side away from the upper arm) overlaps it by 0.035 m.
   SceneState state(scene);
-  state.setRigid(0, Isometry3d(Eigen::Translation3d(pose * Vector3d(-0.196, 0, 0.007 - 0.06))));
+  state.setStill(0, Isometry3d(Eigen::Translation3d(pose * Vector3d(-0.196, 0, 0.007 - 0.06))));
   plant.setEnvironment(state);
   const int touching = plant.robotEnvironmentContacts();
   const double depth = plant.deepestContact();
   // Moved 0.2 m further away from the axis.
-  state.setRigid(0, Isometry3d(Eigen::Translation3d(pose * Vector3d(-0.196, 0, 0.007 - 0.26))));
+  state.setStill(0, Isometry3d(Eigen::Translation3d(pose * Vector3d(-0.196, 0, 0.007 - 0.26))));
   plant.setEnvironment(state);
   const int apart = plant.robotEnvironmentContacts();
   const double apart_depth = plant.deepestContact();
   // The same as free ends (a sphere sits at p0).
-  state.setEnds(0, pose * Vector3d(-0.196, 0, 0.007 - 0.06), Vector3d(100, 100, 100));
+  state.setEndsStill(0, pose * Vector3d(-0.196, 0, 0.007 - 0.06), Vector3d(100, 100, 100));
   plant.setEnvironment(state);
   const double free_depth = plant.deepestContact();
   std::printf("[ mujoco   ] ur5e forearm: ball overlapping: %d contacts, deepest %.9g (expected -0.035); 0.2 m away: "
@@ -366,12 +366,12 @@ TEST(MujocoContacts, AgreeWithRiskspaceDistances) {
         const double r = boundingRadius(model.link(l).bodies[static_cast<size_t>(b)].shape, &c);
         Isometry3d pose = randomPose(rng, 1.0);
         pose.translation() = lp * c + test::randomPoint(rng, r + 0.05);
-        for (size_t j = 0; j < kinds.size(); ++j) state.setRigid(static_cast<int>(j), scene.bodies[j].pose);
+        for (size_t j = 0; j < kinds.size(); ++j) state.setStill(static_cast<int>(j), scene.bodies[j].pose);
         WorldShape env = WorldShape::placed(kinds[k].shape, pose);
         if (kinds[k].free_ends) {
-          state.setEnds(static_cast<int>(k), env.a, env.b);
+          state.setEndsStill(static_cast<int>(k), env.a, env.b);
         } else {
-          state.setRigid(static_cast<int>(k), pose);
+          state.setStill(static_cast<int>(k), pose);
         }
         plant.setEnvironment(state);
         double dmin = std::numeric_limits<double>::infinity();
@@ -425,14 +425,14 @@ TEST(MujocoContacts, PointsAndConvexHulls) {
   const Isometry3d& fp = ws.links[static_cast<size_t>(forearm)].pose;
   SceneState state(scene);
   // The marker 0.02 m from the forearm tube's axis: 0.025 m deep (less the point's 1e-6 m radius).
-  state.setRigid(0, Isometry3d(Eigen::Translation3d(fp * Vector3d(-0.196 - 0.01, 0, 0.007 - 0.02))));
+  state.setStill(0, Isometry3d(Eigen::Translation3d(fp * Vector3d(-0.196 - 0.01, 0, 0.007 - 0.02))));
   plant.setEnvironment(state);
   const double point_depth = plant.deepestContact();
   // The crate, turned, overlapping the tube by a little.
-  state.setRigid(0, Isometry3d(Eigen::Translation3d(10, 10, 10)));
+  state.setStill(0, Isometry3d(Eigen::Translation3d(10, 10, 10)));
   Isometry3d crate = fp * Isometry3d(Eigen::Translation3d(-0.2, 0.01, 0.007 - 0.045 - 0.02));
   crate.linear() = crate.linear() * Eigen::AngleAxisd(0.3, Vector3d::UnitZ()).toRotationMatrix();
-  state.setRigid(1, crate);
+  state.setStill(1, crate);
   plant.setEnvironment(state);
   double expected = std::numeric_limits<double>::infinity();
   for (int l = 0; l < model.numLinks(); ++l)

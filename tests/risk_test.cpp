@@ -185,7 +185,7 @@ TEST(RiskEvaluation, RiskValuesAndPenetration) {
   const Vector3d axis = (w3.b - w3.a).normalized();
   const Vector3d side = axis.cross(Vector3d::UnitX()).normalized();
   for (double d : {0.15, 0.05, 0.0, -0.03}) {
-    st.setRigid(0, at(0, 0, 0) * Eigen::Translation3d(0.5 * (w3.a + w3.b) + side * (w3.radius + 0.05 + d)));
+    st.setStill(0, at(0, 0, 0) * Eigen::Translation3d(0.5 * (w3.a + w3.b) + side * (w3.radius + 0.05 + d)));
     evaluateRisk(rs, ws, m.home(), VectorXd::Zero(6), st);
     int k_found = -1;
     for (int i = 0; i < ws.m; ++i)
@@ -195,7 +195,7 @@ TEST(RiskEvaluation, RiskValuesAndPenetration) {
     EXPECT_NEAR(ws.pairs[static_cast<size_t>(ws.active[k_found])].distance, d, 1e-12);
     EXPECT_NEAR(ws.r[k_found], (0.2 - d) / 0.2, 1e-12);  // Eq. 5; r > 1 in penetration, not clamped
     EXPECT_NEAR(ws.r_plus[k_found], std::pow((0.2 - d) / 0.2, 3), 1e-12);
-    EXPECT_LE(ws.min_distance, d + 1e-12);
+    EXPECT_LE(ws.min_evaluated_distance, d + 1e-12);
   }
 }
 

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "riskspace/linalg.hpp"
@@ -65,6 +66,7 @@ enum class ControlStatus {
   Ok,
   NonFiniteState,    ///< q or q̇ not finite: braking (or zero) command
   NonFiniteScene,    ///< scene values not finite: braking command
+  SceneMismatch,     ///< the scene state was made for another scene: braking command
   NonFiniteNominal,  ///< q̈_o not finite: braking command
   NumericalFailure,  ///< the law produced a non-finite value: braking command
 };
@@ -75,13 +77,16 @@ class VirtualImpedance {
  public:
   /// InputError for bad parameters (non-positive gains, thresholds; more than kMaxDof dofs).
   VirtualImpedance(RiskSpace space, const VicParams& params = {});
+  /// The same on a risk space shared with other laws (AvoidanceController).
+  VirtualImpedance(std::shared_ptr<const RiskSpace> space, const VicParams& params = {});
 
-  const RiskSpace& space() const noexcept { return space_; }
-  const Model& model() const noexcept { return space_.model(); }
+  const RiskSpace& space() const noexcept { return *space_; }
+  const std::shared_ptr<const RiskSpace>& sharedSpace() const noexcept { return space_; }
+  const Model& model() const noexcept { return space_->model(); }
   const VicParams& params() const noexcept { return params_; }
 
  private:
-  RiskSpace space_;
+  std::shared_ptr<const RiskSpace> space_;
   VicParams params_;
 };
 

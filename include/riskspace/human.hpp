@@ -15,10 +15,12 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "riskspace/human_recording.hpp"
+#include "riskspace/scene.hpp"
 
 namespace riskspace {
 
@@ -201,5 +203,23 @@ class HumanTrack {
   std::vector<unsigned char> has_held_;
   std::array<bool, kHumanJoints> seen_{};  // the joint is valid in some frame
 };
+
+/// A tracked person in a scene: its track and the scene body of each of its segments.
+struct HumanBodies {
+  std::string name;
+  std::shared_ptr<const HumanTrack> track;
+  std::vector<int> bodies;  ///< scene body of each of track->segments(), in that order
+};
+
+/// Adds one capsule body per segment of the track to `scene`, named "<name>/<segment>" (e.g.
+/// "alice/forearm_right"), with the segment's radius and its length at the first frame (the track moves
+/// both ends; the length only matters to plants that keep bodies rigid). InputError (naming `name`) for an
+/// empty name, a track without segments, or a body name the scene already has.
+HumanBodies addPersonToScene(Scene& scene, const std::string& name, std::shared_ptr<const HumanTrack> track);
+
+/// Writes one snapshot of the person (truth or sensed) into a scene state: each visible segment's ends,
+/// velocities, accelerations and radius offset (the snapshot's radius over the body's); the others
+/// hidden. Returns true when a segment of a present person is hidden. Allocation-free, noexcept.
+bool placePerson(const HumanBodies& person, const Scene& scene, const HumanSnapshot& snapshot, SceneState& state) noexcept;
 
 }  // namespace riskspace

@@ -41,7 +41,7 @@ class MujocoPlant {
   void dynamics(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> F);
 
   /// Places the environment's mocap bodies (free-end capsules: midpoint and direction; MuJoCo keeps the
-  /// capsule's initial length).
+  /// capsule's initial length). A hidden body is moved a million metres away, beyond every contact.
   void setEnvironment(const SceneState& scene);
 
   /// One MuJoCo step of `timestep` with joint torques τ (model dof order).

@@ -10,11 +10,14 @@
 //   ṙ_+ = J q̇ + ṙ_env                          (ṙ_env: the part due to the environment's own motion)
 //   r̈_+ = J q̈ + h                              (Eq. 7, 10, 11 as corrected in docs/math.md)
 //
-// RiskSpace is built once (it copies the model and scene); RiskWorkspace holds one cycle's results and is
-// sized once; evaluateRisk allocates nothing, throws nothing and does no I/O.
+// RiskSpace is built once and owns copies of the model and the scene's body list (what the bodies are;
+// where they are comes each cycle in a SceneState made for that scene: later edits of the Scene object it
+// was built from change nothing here). RiskWorkspace holds one cycle's results and is sized once;
+// evaluateRisk allocates nothing, throws nothing and does no I/O.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -106,7 +109,10 @@ class RiskSpace {
   RiskSpace& operator=(RiskSpace&&) noexcept = default;
 
   const Model& model() const noexcept { return model_; }
+  /// The bodies it was built for (its own copy): make SceneStates from this.
   const Scene& scene() const noexcept { return scene_; }
+  /// scene().layout(), computed once.
+  std::uint64_t sceneLayout() const noexcept { return layout_; }
   const RiskOptions& options() const noexcept { return options_; }
   const std::vector<RiskPair>& pairs() const noexcept { return pairs_; }
   const std::vector<RobotBody>& robotBodies() const noexcept { return robot_bodies_; }
@@ -120,6 +126,7 @@ class RiskSpace {
  private:
   Model model_;
   Scene scene_;
+  std::uint64_t layout_ = 0;
   RiskOptions options_;
   std::vector<RobotBody> robot_bodies_;
   std::vector<const Convex*> robot_hulls_, env_hulls_;
@@ -127,14 +134,20 @@ class RiskSpace {
   std::vector<ExcludedPair> excluded_;
 };
 
-enum class RiskStatus { Ok, NonFiniteState, NonFiniteScene };
+enum class RiskStatus {
+  Ok,
+  NonFiniteState,  ///< q or q̇ not finite
+  NonFiniteScene,  ///< a visible body's values (or the scene's time) not finite
+  SceneMismatch,   ///< the SceneState was made for another scene (its layout differs)
+};
 const char* riskStatusName(RiskStatus status);
 
 /// One pair's state in one cycle.
 struct PairState {
-  bool evaluated = false;  ///< false: the broad phase proved it farther than its buffer
+  bool evaluated = false;  ///< false: the broad phase proved it farther than its buffer, or it is hidden
+  bool hidden = false;     ///< the environment body is not visible this cycle (distance +inf)
   bool active = false;     ///< d < d̄
-  double distance = 0.0;   ///< exact when evaluated; otherwise the buffer (the broad phase proved d >= d̄)
+  double distance = 0.0;   ///< exact when evaluated; otherwise the buffer (the broad phase proved d >= d̄), +inf when hidden
   DistanceResult geometry; ///< Cartesian pairs, when evaluated
   double r = 0.0;          ///< Eq. 5 (0 when inactive)
 };
@@ -158,9 +171,10 @@ struct RiskWorkspace {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J;  ///< rows: active pairs; n columns
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J_r;  ///< unshaped ∂r/∂q
 
-  /// Closest distances this cycle (over evaluated pairs; +inf when none): robot vs environment, robot vs
-  /// itself, and the least joint-limit margin.
-  double min_distance = 0.0, min_self_distance = 0.0, min_joint_margin = 0.0;
+  /// The closest robot-environment and self distances over the pairs the broad phase evaluated this cycle:
+  /// exact where finite; +inf says only that every such pair is at least its buffer away (not how far). The
+  /// least joint-limit margin is over every limited joint.
+  double min_evaluated_distance = 0.0, min_evaluated_self_distance = 0.0, min_joint_margin = 0.0;
   int evaluated_pairs = 0;
   RiskStatus status = RiskStatus::Ok;
 
@@ -171,7 +185,8 @@ struct RiskWorkspace {
 };
 
 /// One cycle: kinematics of (q, q̇), world placements, broad phase, distances, and the risk terms of the
-/// active pairs. Non-finite q, q̇ or scene values give a status and no active pairs (m = 0).
+/// active pairs. Pairs with a hidden environment body are skipped. Non-finite q, q̇ or scene values, or a
+/// SceneState made for another scene, give a status and no active pairs (m = 0).
 RiskStatus evaluateRisk(const RiskSpace& space, RiskWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd, const SceneState& scene);
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,11 @@ struct Scene {
 
   /// Index of the body called `name`, or -1.
   int bodyIndex(const std::string& name) const;
+  /// Index of the body called `name`; InputError naming it (and the bodies there are) when there is none.
+  int body(const std::string& name) const;
+  /// A number that tells the layout of the bodies (count, names, shape kinds) apart: a SceneState made for
+  /// one scene is refused by a risk space built for another (RiskStatus::SceneMismatch).
+  std::uint64_t layout() const;
 };
 
 /// How one environment body is and moves at one instant (world frame, SI units).
@@ -50,24 +56,42 @@ struct BodyMotion {
   /// Free ends only: added to the capsule's or sphere's radius in this state (a sensed limb inflated for
   /// tracking uncertainty); setEnds resets it to 0.
   double radius_offset = 0.0;
+  /// false: the body is not there (not yet appeared, gone, a limb the tracker lost): no risk pair sees it,
+  /// and its other values are not used (they need not be finite).
+  bool visible = true;
 };
 
 /// The state of every body of a scene at one instant. Sized once; setting it allocates nothing.
+///
+/// Body b is `Scene::bodies[b]` of the scene it was made for (look indices up by name once, at set-up:
+/// Scene::body). Every body starts visible, at its rest pose, not moving. Motion is always stated: a
+/// moving body needs its velocities (they enter ṙ_+ through the environment's own motion), a body at rest
+/// says so (setStill, setEndsStill).
 struct SceneState {
-  explicit SceneState(const Scene& scene);  ///< every body at its rest pose, not moving
+  explicit SceneState(const Scene& scene);
 
   double time = 0.0;
   std::vector<BodyMotion> bodies;
+  /// The data is older than its sensor's timeout: the avoidance cycle brakes instead of acting on it.
+  bool stale = false;
+  std::uint64_t layout = 0;  ///< Scene::layout() of the scene it was made for
 
-  /// A body moving rigidly.
-  void setRigid(int body, const Eigen::Isometry3d& pose, const Eigen::Vector3d& v = Eigen::Vector3d::Zero(),
-                const Eigen::Vector3d& w = Eigen::Vector3d::Zero(), const Eigen::Vector3d& a = Eigen::Vector3d::Zero(),
-                const Eigen::Vector3d& dw = Eigen::Vector3d::Zero());
-  /// A capsule (or sphere, p1 ignored) given by its moving end points (radius_offset back to 0).
-  void setEnds(int body, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-               const Eigen::Vector3d& v0 = Eigen::Vector3d::Zero(), const Eigen::Vector3d& v1 = Eigen::Vector3d::Zero(),
-               const Eigen::Vector3d& a0 = Eigen::Vector3d::Zero(), const Eigen::Vector3d& a1 = Eigen::Vector3d::Zero());
-  /// True when every number in it is finite.
+  /// A body moving rigidly: pose, linear velocity of its origin, angular velocity, and (optional, default
+  /// zero) their accelerations. Makes it visible.
+  void setRigid(int body, const Eigen::Isometry3d& pose, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
+                const Eigen::Vector3d& a = Eigen::Vector3d::Zero(), const Eigen::Vector3d& dw = Eigen::Vector3d::Zero());
+  /// A rigid body at rest at `pose`. Makes it visible.
+  void setStill(int body, const Eigen::Isometry3d& pose);
+  /// A capsule (or sphere, p1 ignored) given by its moving end points: positions, velocities and
+  /// (optional, default zero) accelerations; radius_offset back to 0. Makes it visible.
+  void setEnds(int body, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& v0,
+               const Eigen::Vector3d& v1, const Eigen::Vector3d& a0 = Eigen::Vector3d::Zero(),
+               const Eigen::Vector3d& a1 = Eigen::Vector3d::Zero());
+  /// A capsule (or sphere) at rest with these end points. Makes it visible.
+  void setEndsStill(int body, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1);
+  /// Shows or hides a body (a hidden body keeps its last values).
+  void setVisible(int body, bool visible) { bodies[static_cast<size_t>(body)].visible = visible; }
+  /// True when every number of every visible body (and the time) is finite.
   bool allFinite() const;
 };
 

@@ -8,8 +8,10 @@
 //   MuJoCo     torques by computed torque (Eq. 13, corrected) from MuJoCo's own mass matrix and bias forces,
 //              at the control rate; MuJoCo's contacts between robot and environment are recorded as an
 //              independent collision check.
-// Commands respect the model's velocity and acceleration limits where known: saturation scales the whole
-// command (keeping its direction) and the saturated cycles are counted.
+// Each control cycle is the avoidance cycle object's (avoidance.hpp): the simulator adds the plant, the
+// scripted and sensed scene, the truth metrics and the observer. Commands respect the model's velocity and
+// acceleration limits where known: saturation scales the whole command (keeping its direction) and the
+// saturated cycles are counted.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "riskspace/avoidance.hpp"
 #include "riskspace/baselines.hpp"
 #include "riskspace/controller.hpp"
 #include "riskspace/human.hpp"
@@ -31,10 +34,6 @@ namespace riskspace {
 
 enum class PlantKind { Kinematic, MuJoCo };
 const char* plantKindName(PlantKind kind);
-
-/// Which law avoids collisions (the baselines are the paper's Simulation 3 comparison).
-enum class AvoidanceKind { None, VirtualImpedance, TransposeJacobian, VelocityLevel };
-const char* avoidanceKindName(AvoidanceKind kind);
 
 struct Rates {
   double control = 20000.0;  ///< [Hz] controller and integration
@@ -54,25 +53,11 @@ struct BodyScript {
   int human = -1;
 };
 
-/// A tracked person: its track and the scene bodies of its segments (docs/humans.md). The truth scene
-/// takes the track's truth every control cycle, the controller's scene its sensed state every control
-/// cycle (the track has its own arrival times: these bodies are not sampled at `rates.sensing`).
-struct HumanBodies {
-  std::string name;
-  std::shared_ptr<const HumanTrack> track;
-  std::vector<int> bodies;  ///< scene body of each of track->segments(), in that order
-};
-
-struct NominalTask {
-  enum class Kind { None, JointImpedance, CartesianImpedance };
-  Kind kind = Kind::JointImpedance;
-  JointImpedance joint;                      ///< gains (sized by the scenario)
+/// The nominal task (its controller: NominalTaskParams) and its references over time.
+struct NominalTask : NominalTaskParams {
   std::optional<Trajectory> joint_path;      ///< joint reference over time; else hold `joint_setpoint`
   Eigen::VectorXd joint_setpoint;            ///< default: the initial configuration
-  CartesianImpedanceParams cartesian;
   std::optional<Trajectory> cartesian_path;  ///< tool position over time (world); else hold the initial one
-  /// Switch the orientation rows off while any pair is active (the paper's Experiment 1).
-  bool orientation_off_while_avoiding = false;
 };
 
 struct SimulationConfig {
@@ -82,7 +67,10 @@ struct SimulationConfig {
   std::string urdf_text, urdf_source;  ///< for the MuJoCo plant (empty for DH models)
   Scene scene;
   std::vector<BodyScript> scripts;  ///< one per scene body
-  std::vector<HumanBodies> humans;  ///< tracked people; their segments are scene bodies with scripts[b].human set
+  /// Tracked people (docs/humans.md); their segments are scene bodies with scripts[b].human set. The truth
+  /// scene takes each track's truth every control cycle, the controller's scene its sensed state every
+  /// control cycle (the track has its own arrival times: these bodies are not sampled at `rates.sensing`).
+  std::vector<HumanBodies> humans;
   RiskOptions risk;
   AvoidanceKind avoidance = AvoidanceKind::VirtualImpedance;
   VicParams vic;
@@ -160,6 +148,9 @@ class SimulationObserver {
   virtual void onProgress(double /*t*/, double /*duration*/) {}
   virtual void onFinish(const SimulationSummary&) {}
 };
+
+/// The avoidance controller's configuration of a simulation (its law, nominal task, limits, rates).
+AvoidanceConfig controllerConfig(const SimulationConfig& config);
 
 /// Runs a simulation to its end. InputError for a configuration it cannot run (e.g. MuJoCo without a URDF).
 SimulationSummary simulate(const SimulationConfig& config, SimulationObserver* observer = nullptr);

@@ -1,0 +1,34 @@
+// Streaming statistics of a control loop's cycle times: fixed size, no allocation per sample, so that a
+// loop of any length can keep them (the simulator's and a live loop's cycle-time summaries).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace riskspace {
+
+/// Quantiles of durations [µs] from a histogram of logarithmic bins, each 1 % wide, from 1 ns to 100 s
+/// (values outside fall in the end bins); an estimate within 0.5 % of the true quantile. The largest and
+/// smallest values are exact.
+class LatencyHistogram {
+ public:
+  static constexpr int kBinsPerDecade = 230;  ///< 10^(1/230) − 1 ≈ 1 %
+  static constexpr int kDecades = 11;         ///< 1e-3 µs .. 1e8 µs
+  static constexpr int kBins = kBinsPerDecade * kDecades;
+
+  void add(double us) noexcept;  ///< non-finite or negative values are ignored
+  void clear() noexcept;
+  std::int64_t count() const noexcept { return count_; }
+  double max() const noexcept { return count_ ? max_ : 0.0; }
+  double min() const noexcept { return count_ ? min_ : 0.0; }
+  /// The p-quantile (0 <= p <= 1), as the sorted sample at index floor(p·count) (capped at the last): the
+  /// geometric centre of its bin, clamped to [min, max]. 0 when empty.
+  double quantile(double p) const noexcept;
+
+ private:
+  std::array<std::int64_t, kBins> bins_{};
+  std::int64_t count_ = 0;
+  double max_ = 0.0, min_ = 0.0;
+};
+
+}  // namespace riskspace
