@@ -46,7 +46,7 @@ TransposeJacobianWorkspace::TransposeJacobianWorkspace(const TransposeJacobianLa
       task(law.space().model().dof()) {}
 
 void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, const RiskWorkspace& risk,
-             const Eigen::Ref<const Eigen::MatrixXd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
+             const Eigen::Ref<const Eigen::Matrix3Xd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
              Eigen::Ref<Eigen::VectorXd> qdd_out) noexcept {
   const TransposeJacobianParams& p = law.params();
   const int m = risk.m;
@@ -85,13 +85,13 @@ VelocityLevelWorkspace::VelocityLevelWorkspace(const VelocityLevelLaw& law)
     : task(law.space().model().dof()), jd(law.space().model().dof()), jac(3, law.space().model().dof()) {}
 
 void command(const VelocityLevelLaw& law, VelocityLevelWorkspace& ws, const RiskWorkspace& risk,
-             const Eigen::Ref<const Eigen::MatrixXd>& Jx, const Eigen::Vector3d& x_err,
+             const Eigen::Ref<const Eigen::Matrix3Xd>& Jx, const Eigen::Vector3d& x_err,
              Eigen::Ref<Eigen::VectorXd> qd_out) noexcept {
   const RiskSpace& space = law.space();
   const VelocityLevelParams& p = law.params();
   const Model& model = space.model();
   // Task term J_x† (−K_x x̃), J_x† = J_xᵀ (J_x J_xᵀ)⁻¹.
-  const Eigen::Matrix3d JJt = Jx * Jx.transpose();
+  const Eigen::Matrix3d JJt = Jx.lazyProduct(Jx.transpose());  // coefficient-wise: no temporary on the heap
   const Eigen::Vector3d z = JJt.partialPivLu().solve(-p.k_x * x_err);
   ws.task.noalias() = Jx.transpose() * z;
   // The closest visible robot-environment pair, exactly.
@@ -127,7 +127,8 @@ void command(const VelocityLevelLaw& law, VelocityLevelWorkspace& ws, const Risk
   // ∂d/∂q = nᵀ(j_B − j_A), j_B = 0 for the environment.
   const int la = space.robotBodies()[static_cast<size_t>(space.pairs()[static_cast<size_t>(best)].body_a)].link;
   pointJacobian(model, risk.kinematics, la, g.core_a, ws.jac);
-  ws.jd.noalias() = -(ws.jac.transpose() * g.normal);
+  const Eigen::Vector3d minus_n = -g.normal;
+  ws.jd.noalias() = ws.jac.transpose() * minus_n;  // (a negated product would be evaluated into a heap temporary)
   const double jj = ws.jd.squaredNorm();
   ws.lambda = dmin >= p.d_m ? std::pow(p.d_m / dmin, p.n) : 1.0;
   if (jj <= 0) {

@@ -49,6 +49,8 @@ riskspace_test(controller_test SOURCES controller_test.cpp LABELS controller ALL
 riskspace_test(nominal_test SOURCES nominal_test.cpp LABELS controller ALLOC)
 riskspace_test(trajectory_test SOURCES trajectory_test.cpp LABELS unit ALLOC)
 riskspace_test(baselines_test SOURCES baselines_test.cpp LABELS controller)
+riskspace_test(avoidance_test SOURCES avoidance_test.cpp LABELS controller)
+riskspace_test(alloc_test SOURCES alloc_test.cpp LABELS "alloc;sim" ALLOC)
 if(RISKSPACE_HAVE_MUJOCO)
   riskspace_test(mujoco_plant_test SOURCES mujoco_plant_test.cpp LABELS mujoco)
 endif()

@@ -42,7 +42,7 @@ struct TransposeJacobianWorkspace {
 /// Eq. 34 for the risk terms in `risk`. `Jx` is the task's 3 x n position Jacobian; the errors are x − x_r
 /// and ẋ − ẋ_r.
 void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, const RiskWorkspace& risk,
-             const Eigen::Ref<const Eigen::MatrixXd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
+             const Eigen::Ref<const Eigen::Matrix3Xd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
              Eigen::Ref<Eigen::VectorXd> qdd_out) noexcept;
 
 /// Velocity level, Petrič & Žlajpah (Eq. 35, 36), a joint velocity command:
@@ -78,7 +78,7 @@ struct VelocityLevelWorkspace {
 /// Eq. 35-36 for the risk terms in `risk`. Uses the closest visible robot-environment pair of the cycle
 /// (computed exactly even when the broad phase skipped it); without one it is the task term alone (λ = 0).
 void command(const VelocityLevelLaw& law, VelocityLevelWorkspace& ws, const RiskWorkspace& risk,
-             const Eigen::Ref<const Eigen::MatrixXd>& Jx, const Eigen::Vector3d& x_err,
+             const Eigen::Ref<const Eigen::Matrix3Xd>& Jx, const Eigen::Vector3d& x_err,
              Eigen::Ref<Eigen::VectorXd> qd_out) noexcept;
 
 }  // namespace riskspace
