@@ -40,15 +40,22 @@ if(RISKSPACE_BUILD_BENCH)
 endif()
 
 # ---- install and export -------------------------------------------------------------------
+# The package works from the build tree (-Driskspace_DIR=build) and from an install prefix: the same
+# config and version files sit next to the targets files in both places. Each library has its own
+# targets file (riskspaceCoreTargets.cmake, ...Sim..., ...Io...), riskspaceTargets.cmake has the
+# umbrella riskspace::riskspace; the config loads the ones the asked-for components need.
 install(DIRECTORY include/riskspace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/robots DESTINATION ${CMAKE_INSTALL_DATADIR}/riskspace)
 install(FILES data/SOURCES.md DESTINATION ${CMAKE_INSTALL_DATADIR}/riskspace)
-install(EXPORT riskspaceTargets NAMESPACE riskspace::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/riskspace)
+set(RISKSPACE_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/riskspace)
+foreach(export_set IN ITEMS riskspaceCoreTargets riskspaceSimTargets riskspaceIoTargets riskspaceTargets)
+  export(EXPORT ${export_set} NAMESPACE riskspace:: FILE ${PROJECT_BINARY_DIR}/${export_set}.cmake)
+  install(EXPORT ${export_set} NAMESPACE riskspace:: DESTINATION ${RISKSPACE_CMAKE_INSTALL_DIR})
+endforeach()
 configure_package_config_file(cmake/riskspaceConfig.cmake.in
   ${PROJECT_BINARY_DIR}/riskspaceConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/riskspace)
+  INSTALL_DESTINATION ${RISKSPACE_CMAKE_INSTALL_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/riskspaceConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/riskspaceConfig.cmake ${PROJECT_BINARY_DIR}/riskspaceConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/riskspace)
+        DESTINATION ${RISKSPACE_CMAKE_INSTALL_DIR})

@@ -102,8 +102,15 @@ if(mujoco_FOUND)
 else()
   message(STATUS "riskspace: MuJoCo not found, dynamic plant disabled")
 endif()
-install(TARGETS riskspace_core riskspace_sim riskspace_io riskspace EXPORT riskspaceTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# One export set per library, so that find_package(riskspace COMPONENTS core) imports core alone
+# (cmake/riskspaceConfig.cmake.in); riskspaceTargets holds the umbrella. The top CMakeLists exports
+# them for the build tree and installs them.
+foreach(Name IN ITEMS Core Sim Io)
+  string(TOLOWER ${Name} name)
+  install(TARGETS riskspace_${name} EXPORT riskspace${Name}Targets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(TARGETS riskspace EXPORT riskspaceTargets)

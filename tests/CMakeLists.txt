@@ -35,10 +35,30 @@ if(TARGET riskspace_cli)
   target_compile_definitions(cli_run_test PRIVATE RISKSPACE_CLI="$<TARGET_FILE:riskspace_cli>")
 endif()
 
-add_test(NAME consumer
-  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
-set_tests_properties(consumer PROPERTIES LABELS consumer)
+# The package as users get it (tests/consumer/run_consumer.cmake): from the build tree and from one install
+# prefix, the umbrella target (examples/01_quickstart.cpp) and riskspace::core alone (its link line checked).
+find_program(RISKSPACE_READELF readelf REQUIRED)
+find_program(RISKSPACE_LDD ldd REQUIRED)
+set(consumer_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DPREFIX=${PROJECT_BINARY_DIR}/consumer/prefix -DCXX=${CMAKE_CXX_COMPILER}
+    -DREADELF=${RISKSPACE_READELF} -DLDD=${RISKSPACE_LDD})
+add_test(NAME consumer_install
+  COMMAND ${CMAKE_COMMAND} ${consumer_args} -DSTEP=install -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(consumer_install PROPERTIES LABELS consumer FIXTURES_SETUP riskspace_prefix)
+foreach(package build-tree install)
+  foreach(consumer umbrella core)
+    set(name consumer_${package}_${consumer})
+    string(REPLACE "-" "_" name ${name})
+    add_test(NAME ${name}
+      COMMAND ${CMAKE_COMMAND} ${consumer_args} -DSTEP=consumer -DPACKAGE=${package} -DCONSUMER=${consumer}
+              -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer/${package}_${consumer}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+    set_tests_properties(${name} PROPERTIES LABELS consumer)
+    if(package STREQUAL "install")
+      set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED riskspace_prefix)
+    endif()
+  endforeach()
+endforeach()
 
 find_package(fcl REQUIRED)
 riskspace_test(geometry_fcl_test SOURCES geometry_fcl_test.cpp LABELS fcl LIBS fcl)

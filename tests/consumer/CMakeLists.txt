@@ -1,7 +1,13 @@
-# A project that uses the installed riskspace package, as a user's would.
+# A project that uses the riskspace package as a user's would: everything, through the umbrella target.
+# It sets no C++ standard: riskspace's targets bring C++20 (tests/consumer/run_consumer.cmake checks that).
 cmake_minimum_required(VERSION 3.25)
 project(riskspace_consumer LANGUAGES CXX)
 find_package(riskspace 0.1 REQUIRED)
+foreach(target core sim io riskspace)
+  if(NOT TARGET riskspace::${target})
+    message(FATAL_ERROR "find_package(riskspace) did not import riskspace::${target}")
+  endif()
+endforeach()
 if(NOT RISKSPACE_EXAMPLE)
   message(FATAL_ERROR "set RISKSPACE_EXAMPLE to the example source to build")
 endif()

@@ -1,0 +1,119 @@
+// A robot driver's avoidance layer built on riskspace::core alone (no files, no simulator): a planar arm
+// made in code, a ball inside its buffer, the virtual impedance law for a few hundred cycles. Exits 0 only
+// if every command is finite and the law pushes the arm away: the first command accelerates the arm's
+// closest points away from the ball, and the risk ‖r_+‖ falls while the distance grows.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <riskspace/controller.hpp>
+#include <riskspace/kinematics.hpp>
+#include <riskspace/model.hpp>
+#include <riskspace/risk.hpp>
+#include <riskspace/scene.hpp>
+#include <riskspace/shapes.hpp>
+
+// The headers need C++20; the exported targets must ask for it (this project does not set a standard).
+static_assert(__cplusplus >= 202002L, "riskspace::core did not bring -std=c++20");
+
+namespace {
+
+using namespace riskspace;
+
+// Three revolute joints about z, links of 0.4 m along x, each a capsule of radius 3 cm.
+Model planarArm() {
+  ModelBuilder b("planar3", "core_only.cpp");
+  Link base;
+  base.name = "base";
+  b.addLink(base);
+  std::string parent = "base";
+  for (int i = 0; i < 3; ++i) {
+    Link l;
+    l.name = "link" + std::to_string(i + 1);
+    l.parent_name = parent;
+    l.joint.name = "joint" + std::to_string(i + 1);
+    l.joint.type = JointType::Revolute;
+    l.joint.axis = Eigen::Vector3d::UnitZ();
+    if (i > 0) l.joint.origin.translation() = Eigen::Vector3d(0.4, 0, 0);
+    l.joint.limits.has_position = true;
+    l.joint.limits.lower = -3.0;
+    l.joint.limits.upper = 3.0;
+    l.joint.limits.velocity = 3.0;
+    l.joint.limits.acceleration = 50.0;
+    l.bodies.push_back(CollisionBody{l.name + "/0", Capsule{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0, 0), 0.03}, "core_only"});
+    b.addLink(l);
+    parent = l.name;
+  }
+  return b.build();
+}
+
+// Everything the driver calls once per cycle, in one place: when the one-call cycle object
+// (riskspace/avoidance.hpp) lands, only this struct changes.
+struct Avoidance {
+  VirtualImpedance vic;
+  VicWorkspace ws{vic};
+
+  ControlStatus cycle(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const SceneState& scene,
+                      const Eigen::VectorXd& qdd_nominal, Eigen::VectorXd& qdd) {
+    return step(vic, ws, q, qd, scene, qdd_nominal, qdd);
+  }
+  const RiskSpace& space() const { return vic.space(); }
+  const RiskWorkspace& risk() const { return ws.risk; }
+};
+
+int fail(const char* what) {
+  std::fprintf(stderr, "core_only: %s\n", what);
+  return 1;
+}
+
+}  // namespace
+
+int main() {
+  const Model arm = planarArm();
+  Scene scene;  // a ball 10 cm from the last link (inside the 25 cm buffer)
+  Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+  at.translation() = Eigen::Vector3d(1.0, 0.18, 0.0);
+  scene.bodies.push_back({"ball", Sphere{Eigen::Vector3d::Zero(), 0.05}, at, false});
+  Avoidance avoid{VirtualImpedance(RiskSpace(arm, scene), VicParams{})};
+  const SceneState state(scene);  // the ball at rest where the scene puts it
+
+  const int n = arm.dof();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n), qd = Eigen::VectorXd::Zero(n), qdd(n);
+  const Eigen::VectorXd qdd_nominal = Eigen::VectorXd::Zero(n);  // the driver's own task: keep coasting
+  const double dt = 0.001;
+  double first_risk = 0, first_distance = 0;
+  for (int i = 0; i < 300; ++i) {
+    if (avoid.cycle(q, qd, state, qdd_nominal, qdd) != ControlStatus::Ok) return fail("the cycle did not report Ok");
+    if (!qdd.allFinite()) return fail("non-finite command");
+    const RiskWorkspace& risk = avoid.risk();
+    if (i == 0) {
+      if (risk.m == 0) return fail("the ball is inside the buffer but no pair is active");
+      first_risk = risk.r_plus.head(risk.m).norm();
+      first_distance = risk.min_distance;
+      // At rest (q̇ = 0) a point's acceleration is J q̈: every active pair's closest point on the arm must
+      // accelerate away from the ball (against the normal from the arm to the ball).
+      Eigen::Matrix3Xd J(3, n);
+      for (int k = 0; k < risk.m; ++k) {
+        const int pair = risk.active[static_cast<size_t>(k)];
+        const RiskPair& p = avoid.space().pairs()[static_cast<size_t>(pair)];
+        if (p.kind != PairKind::Environment) continue;
+        const DistanceResult& g = risk.pairs[static_cast<size_t>(pair)].geometry;
+        pointJacobian(arm, risk.kinematics, avoid.space().robotBodies()[static_cast<size_t>(p.body_a)].link, g.point_a, J);
+        const double towards = g.normal.dot(J * qdd);
+        std::printf("pair %s: distance %.3f m, closest point accelerates %.3f m/s^2 towards the ball\n", p.name.c_str(),
+                    g.distance, towards);
+        if (!(towards < 0)) return fail("the command accelerates the arm towards the ball");
+      }
+    }
+    qd += dt * qdd;  // a double-integrator plant
+    q += dt * qd;
+  }
+  const RiskWorkspace& risk = avoid.risk();
+  const double last_risk = risk.r_plus.head(risk.m).norm();
+  std::printf("|r_+| %.4f -> %.4f, distance %.3f -> %.3f m after 300 cycles\n", first_risk, last_risk, first_distance,
+              risk.min_distance);
+  if (!(last_risk < 0.5 * first_risk)) return fail("the risk did not fall");
+  if (!(risk.min_distance > first_distance)) return fail("the arm did not move away from the ball");
+  if (!q.allFinite() || !qd.allFinite()) return fail("non-finite state");
+  return 0;
+}
