@@ -9,17 +9,9 @@
 
 namespace riskspace {
 
-const char* avoidanceKindName(AvoidanceKind kind) {
-  switch (kind) {
-    case AvoidanceKind::None: return "none";
-    case AvoidanceKind::VirtualImpedance: return "vic";
-    case AvoidanceKind::TransposeJacobian: return "transpose_jacobian";
-    case AvoidanceKind::VelocityLevel: return "velocity_level";
-  }
-  return "?";
-}
+const char* avoidanceKindName(AvoidanceKind kind) { return enumName(kind); }
 
-const char* commandKindName(CommandKind kind) { return kind == CommandKind::Velocity ? "velocity" : "acceleration"; }
+const char* commandKindName(CommandKind kind) { return enumName(kind); }
 
 RobotState::RobotState(int dof) : q(Eigen::VectorXd::Zero(dof)), qd(Eigen::VectorXd::Zero(dof)) {}
 

@@ -9,35 +9,11 @@
 
 namespace riskspace {
 
-const char* boundaryLayerName(BoundaryLayer layer) {
-  switch (layer) {
-    case BoundaryLayer::Linear: return "linear";
-    case BoundaryLayer::Smoothstep: return "smoothstep";
-    case BoundaryLayer::Smootherstep: return "smootherstep";
-  }
-  return "?";
-}
+const char* boundaryLayerName(BoundaryLayer layer) { return enumName(layer); }
 
-const char* regionName(Region region) {
-  switch (region) {
-    case Region::Outside: return "S_O";
-    case Region::Protected: return "S_P";
-    case Region::Boundary: return "S_B";
-  }
-  return "?";
-}
+const char* regionName(Region region) { return enumName(region); }
 
-const char* controlStatusName(ControlStatus status) {
-  switch (status) {
-    case ControlStatus::Ok: return "ok";
-    case ControlStatus::NonFiniteState: return "non_finite_state";
-    case ControlStatus::NonFiniteScene: return "non_finite_scene";
-    case ControlStatus::SceneMismatch: return "scene_mismatch";
-    case ControlStatus::NonFiniteNominal: return "non_finite_nominal";
-    case ControlStatus::NumericalFailure: return "numerical_failure";
-  }
-  return "?";
-}
+const char* controlStatusName(ControlStatus status) { return enumName(status); }
 
 LayerValue boundaryLayer(BoundaryLayer layer, double sigma, double st) {
   if (sigma >= st) return {1.0, 1.0 / sigma};

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 
 namespace riskspace {
 
@@ -86,14 +87,7 @@ std::vector<HumanSegmentSpec> humanBodyModel(const std::array<bool, kHumanJoints
   return out;
 }
 
-const char* humanStatusName(HumanStatus s) {
-  switch (s) {
-    case HumanStatus::Absent: return "absent";
-    case HumanStatus::Tracking: return "tracking";
-    case HumanStatus::Stale: return "stale";
-  }
-  return "?";
-}
+const char* humanStatusName(HumanStatus s) { return enumName(s); }
 
 HumanSnapshot::HumanSnapshot() {
   position.fill(Vector3d::Zero());
@@ -110,24 +104,24 @@ HumanTrack::HumanTrack(HumanRecording recording, const HumanTrackOptions& option
   const HumanPlacement& pl = opt_.placement;
   const HumanSensing& se = opt_.sensing;
   if (rec_.frames.empty()) throw InputError(src, 0, "frames", "0", "the recording has no frames");
-  if (!finitePositive(pl.time_scale)) throw InputError(src, 0, "time_scale", std::to_string(pl.time_scale), "must be positive");
-  if (!std::isfinite(pl.time_offset)) throw InputError(src, 0, "time_offset", std::to_string(pl.time_offset), "must be finite");
+  if (!finitePositive(pl.time_scale)) throw InputError(src, 0, "time_scale", formatNumber(pl.time_scale), "must be positive");
+  if (!std::isfinite(pl.time_offset)) throw InputError(src, 0, "time_offset", formatNumber(pl.time_offset), "must be finite");
   if (!pl.sensor.matrix().allFinite()) throw InputError(src, 0, "sensor", "", "the sensor pose must be finite");
-  if (!finiteNonNegative(se.latency)) throw InputError(src, 0, "latency", std::to_string(se.latency), "must not be negative");
-  if (!finitePositive(se.horizon)) throw InputError(src, 0, "horizon", std::to_string(se.horizon), "must be positive");
+  if (!finiteNonNegative(se.latency)) throw InputError(src, 0, "latency", formatNumber(se.latency), "must not be negative");
+  if (!finitePositive(se.horizon)) throw InputError(src, 0, "horizon", formatNumber(se.horizon), "must be positive");
   if (!finiteNonNegative(se.velocity_time_constant))
-    throw InputError(src, 0, "velocity_time_constant", std::to_string(se.velocity_time_constant), "must not be negative");
+    throw InputError(src, 0, "velocity_time_constant", formatNumber(se.velocity_time_constant), "must not be negative");
   if (!finiteNonNegative(se.acceleration_time_constant))
-    throw InputError(src, 0, "acceleration_time_constant", std::to_string(se.acceleration_time_constant), "must not be negative");
+    throw InputError(src, 0, "acceleration_time_constant", formatNumber(se.acceleration_time_constant), "must not be negative");
   if (!finitePositive(se.measurement_noise))
-    throw InputError(src, 0, "measurement_noise", std::to_string(se.measurement_noise), "must be positive");
+    throw InputError(src, 0, "measurement_noise", formatNumber(se.measurement_noise), "must be positive");
   if (!finitePositive(se.velocity_noise))
-    throw InputError(src, 0, "velocity_noise", std::to_string(se.velocity_noise), "must be positive");
-  if (!finiteNonNegative(se.inflate_by)) throw InputError(src, 0, "inflate_by", std::to_string(se.inflate_by), "must not be negative");
-  if (!finitePositive(se.timeout)) throw InputError(src, 0, "timeout", std::to_string(se.timeout), "must be positive");
+    throw InputError(src, 0, "velocity_noise", formatNumber(se.velocity_noise), "must be positive");
+  if (!finiteNonNegative(se.inflate_by)) throw InputError(src, 0, "inflate_by", formatNumber(se.inflate_by), "must not be negative");
+  if (!finitePositive(se.timeout)) throw InputError(src, 0, "timeout", formatNumber(se.timeout), "must be positive");
   for (int i = 0; i < kHumanSegments; ++i)
     if (!finitePositive(opt_.body.radius[static_cast<size_t>(i)]))
-      throw InputError(src, 0, std::string("radii.") + kSegments[i].name, std::to_string(opt_.body.radius[static_cast<size_t>(i)]),
+      throw InputError(src, 0, std::string("radii.") + kSegments[i].name, formatNumber(opt_.body.radius[static_cast<size_t>(i)]),
                        "must be positive");
   const auto& frames = rec_.frames;
   n_ = static_cast<long>(frames.size());

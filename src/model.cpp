@@ -9,17 +9,11 @@
 
 #include "joint_motion.hpp"
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 
 namespace riskspace {
 
-const char* jointTypeName(JointType type) {
-  switch (type) {
-    case JointType::Fixed: return "fixed";
-    case JointType::Revolute: return "revolute";
-    case JointType::Prismatic: return "prismatic";
-  }
-  return "unknown";
-}
+const char* jointTypeName(JointType type) { return enumName(type); }
 
 int Model::linkIndex(std::string_view name) const {
   for (int i = 0; i < numLinks(); ++i)
@@ -112,11 +106,7 @@ bool ModelBuilder::hasJoint(const std::string& name) const {
 namespace {
 
 // Shortest text that reads back as the same double.
-std::string fmt(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+std::string fmt(double v) { return formatNumber(v); }
 
 bool finiteIso(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }
 

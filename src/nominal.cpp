@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 
 namespace riskspace {
 
@@ -21,14 +22,7 @@ void JointImpedance::compute(const Eigen::Ref<const Eigen::VectorXd>& q, const E
   qdd_out = qdd_ref + stiffness.cwiseProduct(q_ref - q) + damping.cwiseProduct(qd_ref - qd);
 }
 
-const char* orientationModeName(OrientationMode mode) {
-  switch (mode) {
-    case OrientationMode::Free: return "free";
-    case OrientationMode::Damping: return "damping";
-    case OrientationMode::Pose: return "pose";
-  }
-  return "?";
-}
+const char* orientationModeName(OrientationMode mode) { return enumName(mode); }
 
 CartesianImpedance::CartesianImpedance(const Model& model, const CartesianImpedanceParams& params)
     : params_(params),
@@ -41,7 +35,7 @@ CartesianImpedance::CartesianImpedance(const Model& model, const CartesianImpeda
   if (link_ < 0 || link_ >= model.numLinks())
     throw InputError("cartesian impedance", 0, "link", std::to_string(params.link), "no such link");
   if (!(params.singular_region > 0) || !(params.max_damping >= 0))
-    throw InputError("cartesian impedance", 0, "singular_region", std::to_string(params.singular_region), "must be positive");
+    throw InputError("cartesian impedance", 0, "singular_region", formatNumber(params.singular_region), "must be positive");
 }
 
 Eigen::Vector3d CartesianImpedance::toolPosition(const KinematicsWorkspace& kin) const {

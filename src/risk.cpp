@@ -13,14 +13,7 @@ namespace riskspace {
 
 using Eigen::Vector3d;
 
-const char* riskShapingName(RiskShaping shaping) {
-  switch (shaping) {
-    case RiskShaping::Cubic: return "cubic";
-    case RiskShaping::PaperCubic: return "paper_cubic";
-    case RiskShaping::Quartic: return "quartic";
-  }
-  return "?";
-}
+const char* riskShapingName(RiskShaping shaping) { return enumName(shaping); }
 
 Shaped shapeRisk(RiskShaping shaping, double r) {
   switch (shaping) {
@@ -31,25 +24,9 @@ Shaped shapeRisk(RiskShaping shaping, double r) {
   return {0, 0, 0};
 }
 
-const char* pairKindName(PairKind kind) {
-  switch (kind) {
-    case PairKind::Environment: return "environment";
-    case PairKind::Self: return "self";
-    case PairKind::JointUpper: return "joint_upper";
-    case PairKind::JointLower: return "joint_lower";
-  }
-  return "?";
-}
+const char* pairKindName(PairKind kind) { return enumName(kind); }
 
-const char* riskStatusName(RiskStatus status) {
-  switch (status) {
-    case RiskStatus::Ok: return "ok";
-    case RiskStatus::NonFiniteState: return "non_finite_state";
-    case RiskStatus::NonFiniteScene: return "non_finite_scene";
-    case RiskStatus::SceneMismatch: return "scene_mismatch";
-  }
-  return "?";
-}
+const char* riskStatusName(RiskStatus status) { return enumName(status); }
 
 namespace {
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 #include "riskspace/human.hpp"
 #include "riskspace/robots.hpp"
 #include "robot_yaml.hpp"
@@ -88,11 +89,7 @@ YAML::Node parseDocument(const std::string& yaml, const std::string& source, con
 // ---- values ------------------------------------------------------------------------------------------
 
 // A number as an error message shows it: the shortest text that reads back to the same double.
-std::string number(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string number(double v) { return formatNumber(v); }
 
 double positive(const YamlField& f) {
   const double v = f.asDouble();
@@ -106,6 +103,19 @@ double nonNegative(const YamlField& f) {
   return v;
 }
 
+// One of an enum's names (its table, enum_names.hpp), or an error listing them all.
+template <class Enum>
+Enum choice(const YamlField& f) {
+  const std::string s = f.asString();
+  if (const std::optional<Enum> v = enumFromName<Enum>(s)) return *v;
+  std::vector<std::string> names;
+  for (const auto& e : EnumNames<Enum>::table) names.emplace_back(e.name);
+  const std::string close = detail::closestMatch(s, names);
+  f.failValue(s, "unknown choice (expected one of: " + enumNameList<Enum>() + ")" +
+                     (close.empty() ? "" : "; did you mean '" + close + "'?"));
+}
+
+// The same from an explicit list (enums whose table is not public).
 template <class Enum>
 Enum choice(const YamlField& f, std::initializer_list<std::pair<const char*, Enum>> options) {
   const std::string s = f.asString();
@@ -166,9 +176,7 @@ Eigen::VectorXd jointVelocities(const YamlField& f, const Model& m) {
 Trajectory trajectory(const YamlField& f, int dim, const Model* model, bool motion = false) {
   if (motion) f.checkKeys({"type", "waypoints", "times", "max_velocity", "max_acceleration", "blend", "start"});
   else f.checkKeys({"waypoints", "times", "max_velocity", "max_acceleration", "blend", "start"});
-  const TrajectoryBlend blend = f.has("blend") ? choice<TrajectoryBlend>(f["blend"], {{"rest_to_rest", TrajectoryBlend::RestToRest},
-                                                                                        {"spline", TrajectoryBlend::Spline},
-                                                                                        {"periodic_spline", TrajectoryBlend::PeriodicSpline}})
+  const TrajectoryBlend blend = f.has("blend") ? choice<TrajectoryBlend>(f["blend"])
                                                : TrajectoryBlend::Spline;
   const YamlField wf = f["waypoints"];
   wf.requireSequence();
@@ -258,9 +266,8 @@ RiskOptions risk(const YamlField& f) {
   if (f.has("joint_buffer")) o.joint_buffer = positive(f["joint_buffer"]);
   if (f.has("joint_buffer_deg")) o.joint_buffer = positive(f["joint_buffer_deg"]) * std::numbers::pi / 180.0;
   if (f.has("shaping"))
-    o.shaping = choice<RiskShaping>(f["shaping"], {{"cubic", RiskShaping::Cubic}, {"paper_cubic", RiskShaping::PaperCubic},
-                                                   {"quartic", RiskShaping::Quartic}});
-  if (f.has("bias")) o.bias = choice<RiskBias>(f["bias"], {{"exact", RiskBias::Exact}, {"fixed_witness", RiskBias::FixedWitness}});
+    o.shaping = choice<RiskShaping>(f["shaping"]);
+  if (f.has("bias")) o.bias = choice<RiskBias>(f["bias"]);
   if (f.has("self_collision")) o.self_collision = f["self_collision"].asBool();
   if (f.has("joint_limits")) o.joint_limits = f["joint_limits"].asBool();
   if (f.has("exclude_overlapping")) o.exclude_overlapping = f["exclude_overlapping"].asBool();
@@ -281,10 +288,7 @@ RiskOptions risk(const YamlField& f) {
 void controller(const YamlField& f, SimulationConfig& c) {
   f.checkKeys({"type", "k_r", "b_r", "bandwidth", "bandwidth_hz", "damping_ratio", "sigma_threshold", "boundary_layer",
                "qdot_threshold", "variable_damping", "brake_gain", "k_x", "b_x", "v0", "d_m", "n"});
-  c.avoidance = f.has("type") ? choice<AvoidanceKind>(f["type"], {{"vic", AvoidanceKind::VirtualImpedance},
-                                                                  {"transpose_jacobian", AvoidanceKind::TransposeJacobian},
-                                                                  {"velocity_level", AvoidanceKind::VelocityLevel},
-                                                                  {"none", AvoidanceKind::None}})
+  c.avoidance = f.has("type") ? choice<AvoidanceKind>(f["type"])
                               : AvoidanceKind::VirtualImpedance;
   VicParams& p = c.vic;
   const bool bw = f.has("bandwidth") || f.has("bandwidth_hz");
@@ -300,8 +304,7 @@ void controller(const YamlField& f, SimulationConfig& c) {
   if (f.has("b_r")) p.gains.b_r = positive(f["b_r"]);
   if (f.has("sigma_threshold")) p.sigma_threshold = positive(f["sigma_threshold"]);
   if (f.has("boundary_layer"))
-    p.layer = choice<BoundaryLayer>(f["boundary_layer"], {{"linear", BoundaryLayer::Linear}, {"smoothstep", BoundaryLayer::Smoothstep},
-                                                          {"smootherstep", BoundaryLayer::Smootherstep}});
+    p.layer = choice<BoundaryLayer>(f["boundary_layer"]);
   if (f.has("qdot_threshold")) p.qdot_threshold = positive(f["qdot_threshold"]);
   if (f.has("variable_damping")) p.variable_damping = f["variable_damping"].asBool();
   if (f.has("brake_gain")) p.brake_gain = nonNegative(f["brake_gain"]);
@@ -318,9 +321,7 @@ void nominal(const YamlField& f, SimulationConfig& c) {
   const Model& m = c.model;
   const std::string type = f["type"].asString();
   NominalTask& t = c.nominal;
-  t.kind = choice<NominalTask::Kind>(f["type"], {{"joint_impedance", NominalTask::Kind::JointImpedance},
-                                                 {"cartesian_impedance", NominalTask::Kind::CartesianImpedance},
-                                                 {"none", NominalTask::Kind::None}});
+  t.kind = choice<NominalTask::Kind>(f["type"]);
   if (t.kind == NominalTask::Kind::None) {
     f.checkKeys({"type"});
     return;
@@ -340,8 +341,7 @@ void nominal(const YamlField& f, SimulationConfig& c) {
   if (f.has("k_x")) p.k_x = positive(f["k_x"]);
   if (f.has("b_x")) p.b_x = positive(f["b_x"]);
   if (f.has("orientation"))
-    p.orientation = choice<OrientationMode>(f["orientation"], {{"free", OrientationMode::Free}, {"damping", OrientationMode::Damping},
-                                                               {"pose", OrientationMode::Pose}});
+    p.orientation = choice<OrientationMode>(f["orientation"]);
   if (f.has("k_w")) p.k_w = positive(f["k_w"]);
   if (f.has("b_w")) p.b_w = positive(f["b_w"]);
   if (f.has("null_damping")) p.null_damping = nonNegative(f["null_damping"]);
@@ -428,12 +428,10 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
   if (h.has("time_offset")) o.placement.time_offset = h["time_offset"].asDouble();
   if (h.has("time_scale")) o.placement.time_scale = positive(h["time_scale"]);
   if (h.has("end"))
-    o.placement.end = choice<RecordingEnd>(h["end"], {{"vanish", RecordingEnd::Vanish}, {"hold", RecordingEnd::Hold}, {"loop", RecordingEnd::Loop}});
+    o.placement.end = choice<RecordingEnd>(h["end"]);
   HumanSensing& se = o.sensing;
   if (h.has("prediction"))
-    se.prediction = choice<HumanPrediction>(h["prediction"], {{"hold", HumanPrediction::Hold},
-                                                               {"constant_velocity", HumanPrediction::ConstantVelocity},
-                                                               {"smoothed", HumanPrediction::Smoothed}});
+    se.prediction = choice<HumanPrediction>(h["prediction"]);
   if (h.has("measurement_noise")) se.measurement_noise = positive(h["measurement_noise"]);
   if (h.has("velocity_noise")) se.velocity_noise = positive(h["velocity_noise"]);
   if (h.has("horizon")) se.horizon = positive(h["horizon"]);
@@ -442,8 +440,7 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
   if (h.has("acceleration_time_constant")) se.acceleration_time_constant = nonNegative(h["acceleration_time_constant"]);
   if (h.has("acceleration")) se.acceleration = h["acceleration"].asBool();
   if (h.has("inferred"))
-    se.inferred = choice<InferredPolicy>(h["inferred"], {{"inflate", InferredPolicy::Inflate}, {"hold", InferredPolicy::Hold},
-                                                         {"drop", InferredPolicy::Drop}, {"use", InferredPolicy::Use}});
+    se.inferred = choice<InferredPolicy>(h["inferred"]);
   if (h.has("inflate_by")) se.inflate_by = nonNegative(h["inflate_by"]);
   if (h.has("timeout")) se.timeout = positive(h["timeout"]);
   if (h.has("radii")) segmentRadii(h["radii"], o.body);
@@ -580,7 +577,7 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
   if (root.has("plant")) {
     const YamlField pf = root["plant"];
     pf.checkKeys({"type", "torque_gain", "velocity_gain", "saturate"});
-    c.plant = choice<PlantKind>(pf["type"], {{"kinematic", PlantKind::Kinematic}, {"mujoco", PlantKind::MuJoCo}});
+    c.plant = choice<PlantKind>(pf["type"]);
     if (pf.has("torque_gain")) c.torque_gain = positive(pf["torque_gain"]);
     if (pf.has("velocity_gain")) c.velocity_gain = positive(pf["velocity_gain"]);
     if (pf.has("saturate")) c.saturate = pf["saturate"].asBool();

@@ -12,7 +12,7 @@
 
 namespace riskspace {
 
-const char* plantKindName(PlantKind kind) { return kind == PlantKind::Kinematic ? "kinematic" : "mujoco"; }
+const char* plantKindName(PlantKind kind) { return enumName(kind); }
 
 namespace {
 

@@ -6,17 +6,11 @@
 #include <string>
 
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 
 namespace riskspace {
 
-const char* trajectoryBlendName(TrajectoryBlend blend) {
-  switch (blend) {
-    case TrajectoryBlend::RestToRest: return "rest_to_rest";
-    case TrajectoryBlend::Spline: return "spline";
-    case TrajectoryBlend::PeriodicSpline: return "periodic_spline";
-  }
-  return "?";
-}
+const char* trajectoryBlendName(TrajectoryBlend blend) { return enumName(blend); }
 
 Trajectory::Trajectory(std::vector<Eigen::VectorXd> points, std::vector<double> times, TrajectoryBlend blend) : blend_(blend) {
   const std::string src = "trajectory";
@@ -33,7 +27,7 @@ Trajectory::Trajectory(std::vector<Eigen::VectorXd> points, std::vector<double> 
                        "expected " + std::to_string(dim_));
     if (!points[i].allFinite()) throw InputError(src, 0, "waypoint " + std::to_string(i), "", "not finite");
     if (!std::isfinite(times[i]) || (i > 0 && !(times[i] > times[i - 1])))
-      throw InputError(src, 0, "times[" + std::to_string(i) + "]", std::to_string(times[i]), "times must increase strictly");
+      throw InputError(src, 0, "times[" + std::to_string(i) + "]", formatNumber(times[i]), "times must increase strictly");
   }
   times_ = times;
   const int segs = static_cast<int>(points.size()) - 1;
@@ -113,7 +107,7 @@ Trajectory::Trajectory(std::vector<Eigen::VectorXd> points, std::vector<double> 
 Trajectory Trajectory::timed(std::vector<Eigen::VectorXd> points, double max_velocity, double max_acceleration,
                              TrajectoryBlend blend, double start) {
   if (!(max_velocity > 0) || !(max_acceleration > 0))
-    throw InputError("trajectory", 0, "max_velocity / max_acceleration", std::to_string(max_velocity), "must be positive");
+    throw InputError("trajectory", 0, "max_velocity / max_acceleration", formatNumber(max_velocity), "must be positive");
   std::vector<Eigen::VectorXd> closed = points;
   if (blend == TrajectoryBlend::PeriodicSpline && !closed.empty()) closed.push_back(closed.front());
   std::vector<double> times{start};

@@ -15,6 +15,7 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -31,6 +32,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace riskspace;
 
 const std::string kSource = RISKSPACE_SOURCE_DIR;
 const std::string kDocPath = kSource + "/docs/scenarios.md";
@@ -198,12 +200,40 @@ TEST(ScenarioDocs, EveryKeyTheLoaderAcceptsIsDocumented) {
   for (const auto& k : keys) expectDocumented(k, "scenario key");
 }
 
+// The names of an enum's table (enum_names.hpp), by the type name the loader's source spells.
+template <class Enum>
+void addNames(std::map<std::string, std::vector<std::string>>& m, const std::string& type) {
+  for (const auto& e : EnumNames<Enum>::table) m[type].push_back(e.name);
+}
+
 TEST(ScenarioDocs, EveryChoiceTheLoaderKnowsIsDocumented) {
   const std::string code = slurp(kSource + "/src/scenario.cpp");
+  std::map<std::string, std::vector<std::string>> tables;
+  addNames<TrajectoryBlend>(tables, "TrajectoryBlend");
+  addNames<RiskShaping>(tables, "RiskShaping");
+  addNames<RiskBias>(tables, "RiskBias");
+  addNames<AvoidanceKind>(tables, "AvoidanceKind");
+  addNames<BoundaryLayer>(tables, "BoundaryLayer");
+  addNames<NominalTask::Kind>(tables, "NominalTask::Kind");
+  addNames<OrientationMode>(tables, "OrientationMode");
+  addNames<RecordingEnd>(tables, "RecordingEnd");
+  addNames<HumanPrediction>(tables, "HumanPrediction");
+  addNames<InferredPolicy>(tables, "InferredPolicy");
+  addNames<PlantKind>(tables, "PlantKind");
   std::set<std::string> choices;
-  // choice<Enum>(field, {{"name", Enum::Value}, ...}) and comparisons such as type == "sphere".
-  static const std::regex option("\\{\"([a-z_]+)\",\\s*[A-Za-z:]+::");
+  // choice<Enum>(field): the enum's table; choice<Enum>(field, {{"name", Enum::Value}, ...}): the list; and
+  // comparisons such as type == "sphere".
+  static const std::regex by_table("choice<([A-Za-z:]+)>\\([^,()]+(\\([^()]*\\))?\\)");
+  static const std::regex option("\\{\"([a-z_0-9]+)\",\\s*[A-Za-z:]+::");
   static const std::regex compare("== \"([a-z_]+)\"");
+  int tabled = 0;
+  for (std::sregex_iterator it(code.begin(), code.end(), by_table), end; it != end; ++it) {
+    const std::string type = (*it)[1];
+    ASSERT_TRUE(tables.count(type)) << "the loader reads enum " << type << " by its name table: add it to this test";
+    for (const auto& n : tables[type]) choices.insert(n);
+    ++tabled;
+  }
+  EXPECT_GE(tabled, 11) << "found only " << tabled << " choice<Enum>(field) calls: has the loader changed?";
   for (const std::regex* re : {&option, &compare})
     for (std::sregex_iterator it(code.begin(), code.end(), *re), end; it != end; ++it) choices.insert((*it)[1]);
   ASSERT_GE(choices.size(), 25u) << "found only " << choices.size() << " choices: has the loader changed?";

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/robots.hpp"
 
@@ -62,16 +63,9 @@ json shapeJson(const Shape& shape) {
       shape);
 }
 
-std::string fmtNum(double v, int precision = 4) {
-  if (!std::isfinite(v)) return v > 0 ? "inf" : (v < 0 ? "-inf" : "nan");
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
-  return buf;
-}
+std::string fmtNum(double v, int precision = 4) { return formatFixed(v, precision); }
 
-std::string vecText(const Eigen::Vector3d& v, int precision = 4) {
-  return "(" + fmtNum(v.x(), precision) + ", " + fmtNum(v.y(), precision) + ", " + fmtNum(v.z(), precision) + ")";
-}
+std::string vecText(const Eigen::Vector3d& v, int precision = 4) { return formatVector(v, precision); }
 
 std::string shapeText(const Shape& shape) {
   return std::visit(

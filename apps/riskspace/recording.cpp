@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 #include "riskspace/human_recording.hpp"
 
 namespace riskspace::cli {
@@ -110,22 +111,22 @@ void runRecording(const RecordingCliOptions& o) {
     return;
   }
   std::printf("%s (%s)\n", rec.source.c_str(), rec.format.c_str());
-  std::printf("  %ld frames (%ld data lines), %.3f s, nominal %.3f Hz\n", r.frames, r.lines, rec.duration(),
-              rec.nominal_rate_hz);
+  std::printf("  %ld frames (%ld data lines), %s s, nominal %s Hz\n", r.frames, r.lines, formatFixed(rec.duration(), 3).c_str(),
+              formatFixed(rec.nominal_rate_hz, 3).c_str());
   std::printf("  joint samples: %ld untracked, %ld inferred, %ld NaN; %ld frames out of order (dropped), %ld gaps",
               r.untracked_joints, r.inferred_joints, r.nan_joints, r.out_of_order_frames, r.gaps);
-  if (r.gaps > 0) std::printf(" (longest %.1f ms)", 1000.0 * r.longest_gap_s);
+  if (r.gaps > 0) std::printf(" (longest %s ms)", formatFixed(1000.0 * r.longest_gap_s, 1).c_str());
   std::printf("\n\n  %-15s %8s %8s %8s   %-26s %-26s\n", "joint", "tracked", "inferred", "missing", "min [m]", "max [m]");
   for (size_t j = 0; j < static_cast<size_t>(kHumanJoints); ++j) {
     if (!rec.has[j]) continue;
     const JointCounts& c = counts[j];
-    char lo[64] = "-", hi[64] = "-";
+    std::string lo = "-", hi = "-";
     if (c.tracked + c.inferred > 0) {
-      std::snprintf(lo, sizeof lo, "(%.3f, %.3f, %.3f)", c.lo.x(), c.lo.y(), c.lo.z());
-      std::snprintf(hi, sizeof hi, "(%.3f, %.3f, %.3f)", c.hi.x(), c.hi.y(), c.hi.z());
+      lo = formatVector(c.lo, 3);
+      hi = formatVector(c.hi, 3);
     }
     std::printf("  %-15s %8ld %8ld %8ld   %-26s %-26s\n", humanJointName(static_cast<HumanJoint>(j)), c.tracked,
-                c.inferred, c.missing, lo, hi);
+                c.inferred, c.missing, lo.c_str(), hi.c_str());
   }
   if (!r.notes.empty()) std::printf("\nnotes:\n");
   for (const std::string& n : r.notes) std::printf("  - %s\n", n.c_str());

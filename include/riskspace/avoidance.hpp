@@ -32,6 +32,7 @@
 #include "riskspace/nominal.hpp"
 #include "riskspace/risk.hpp"
 #include "riskspace/scene.hpp"
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
@@ -43,6 +44,10 @@ enum class AvoidanceKind {
   VelocityLevel,      ///< Eq. 35-36, a joint velocity command ("velocity_level")
 };
 const char* avoidanceKindName(AvoidanceKind kind);
+template <>
+struct EnumNames<AvoidanceKind> {
+  static constexpr std::array<NamedValue<AvoidanceKind>, 4> table{{{AvoidanceKind::VirtualImpedance, "vic"}, {AvoidanceKind::TransposeJacobian, "transpose_jacobian"}, {AvoidanceKind::VelocityLevel, "velocity_level"}, {AvoidanceKind::None, "none"}}};
+};
 
 /// The robot's own task q̈_o, kept in the risk Jacobian's null space by the virtual impedance law.
 struct NominalTaskParams {
@@ -52,6 +57,12 @@ struct NominalTaskParams {
   CartesianImpedanceParams cartesian;  ///< CartesianImpedance (also the tool point of the baselines' task term)
   /// Switch the orientation rows off while any pair is active (the paper's Experiment 1).
   bool orientation_off_while_avoiding = false;
+};
+template <>
+struct EnumNames<NominalTaskParams::Kind> {
+  static constexpr std::array<NamedValue<NominalTaskParams::Kind>, 3> table{{{NominalTaskParams::Kind::JointImpedance, "joint_impedance"},
+                                                                             {NominalTaskParams::Kind::CartesianImpedance, "cartesian_impedance"},
+                                                                             {NominalTaskParams::Kind::None, "none"}}};
 };
 
 /// How commands are kept within the model's limits (where the model knows them).
@@ -97,6 +108,10 @@ enum class CommandKind {
   Velocity,      ///< q̇ [rad/s] in Command::qd (the velocity-level law); Command::qdd holds what it implies
 };
 const char* commandKindName(CommandKind kind);
+template <>
+struct EnumNames<CommandKind> {
+  static constexpr std::array<NamedValue<CommandKind>, 2> table{{{CommandKind::Acceleration, "acceleration"}, {CommandKind::Velocity, "velocity"}}};
+};
 
 /// What one cycle did.
 struct CycleTelemetry {

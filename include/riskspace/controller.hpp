@@ -19,6 +19,7 @@
 
 #include "riskspace/linalg.hpp"
 #include "riskspace/risk.hpp"
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
@@ -29,6 +30,10 @@ enum class BoundaryLayer {
   Smootherstep,  ///< ψ = 6x⁵ − 15x⁴ + 10x³: C² at σ_thre
 };
 const char* boundaryLayerName(BoundaryLayer layer);
+template <>
+struct EnumNames<BoundaryLayer> {
+  static constexpr std::array<NamedValue<BoundaryLayer>, 3> table{{{BoundaryLayer::Linear, "linear"}, {BoundaryLayer::Smoothstep, "smoothstep"}, {BoundaryLayer::Smootherstep, "smootherstep"}}};
+};
 
 /// ψ(σ) and ψ(σ)/σ (the latter computed without dividing by a vanishing σ).
 struct LayerValue {
@@ -61,6 +66,10 @@ enum class Region {
   Boundary,  ///< S_B: active, some singular value in the boundary layer (ψ < 1)
 };
 const char* regionName(Region region);
+template <>
+struct EnumNames<Region> {
+  static constexpr std::array<NamedValue<Region>, 3> table{{{Region::Outside, "S_O"}, {Region::Protected, "S_P"}, {Region::Boundary, "S_B"}}};
+};
 
 enum class ControlStatus {
   Ok,
@@ -71,6 +80,10 @@ enum class ControlStatus {
   NumericalFailure,  ///< the law produced a non-finite value: braking command
 };
 const char* controlStatusName(ControlStatus status);
+template <>
+struct EnumNames<ControlStatus> {
+  static constexpr std::array<NamedValue<ControlStatus>, 6> table{{{ControlStatus::Ok, "ok"}, {ControlStatus::NonFiniteState, "non_finite_state"}, {ControlStatus::NonFiniteScene, "non_finite_scene"}, {ControlStatus::SceneMismatch, "scene_mismatch"}, {ControlStatus::NonFiniteNominal, "non_finite_nominal"}, {ControlStatus::NumericalFailure, "numerical_failure"}}};
+};
 
 /// The law's parameters and the risk space it works in (built once, immutable).
 class VirtualImpedance {

@@ -21,6 +21,7 @@
 
 #include "riskspace/human_recording.hpp"
 #include "riskspace/scene.hpp"
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
@@ -80,6 +81,10 @@ enum class RecordingEnd {
   Hold,    ///< the last frame stays, motionless
   Loop,    ///< the recording starts again (the filter restarts with it)
 };
+template <>
+struct EnumNames<RecordingEnd> {
+  static constexpr std::array<NamedValue<RecordingEnd>, 3> table{{{RecordingEnd::Vanish, "vanish"}, {RecordingEnd::Hold, "hold"}, {RecordingEnd::Loop, "loop"}}};
+};
 
 /// Where the recording is played: the sensor in the world and the time mapping.
 struct HumanPlacement {
@@ -96,6 +101,10 @@ enum class HumanPrediction {
   Smoothed,          ///< a steady-state Kalman (alpha) filter of position alone, for a person who mostly holds
                      ///< still under a jittery tracker (random-walk model: σ_m and the velocity noise σ_v)
 };
+template <>
+struct EnumNames<HumanPrediction> {
+  static constexpr std::array<NamedValue<HumanPrediction>, 3> table{{{HumanPrediction::Hold, "hold"}, {HumanPrediction::ConstantVelocity, "constant_velocity"}, {HumanPrediction::Smoothed, "smoothed"}}};
+};
 
 /// What the controller does with a joint the tracker marks as inferred.
 enum class InferredPolicy {
@@ -103,6 +112,10 @@ enum class InferredPolicy {
   Hold,     ///< keep the joint's last tracked position, motionless
   Drop,     ///< hide the segments touching it
   Use,      ///< use it as if tracked
+};
+template <>
+struct EnumNames<InferredPolicy> {
+  static constexpr std::array<NamedValue<InferredPolicy>, 4> table{{{InferredPolicy::Inflate, "inflate"}, {InferredPolicy::Hold, "hold"}, {InferredPolicy::Drop, "drop"}, {InferredPolicy::Use, "use"}}};
 };
 
 struct HumanSensing {
@@ -131,6 +144,10 @@ enum class HumanStatus {
   Stale,     ///< present, but no frame has arrived for longer than `timeout`
 };
 const char* humanStatusName(HumanStatus status);
+template <>
+struct EnumNames<HumanStatus> {
+  static constexpr std::array<NamedValue<HumanStatus>, 3> table{{{HumanStatus::Absent, "absent"}, {HumanStatus::Tracking, "tracking"}, {HumanStatus::Stale, "stale"}}};
+};
 
 /// One segment at one instant (world frame). Meaningful for the track's segments only.
 struct HumanSegmentState {

@@ -26,10 +26,15 @@
 #include <vector>
 
 #include "riskspace/shapes.hpp"
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
 enum class JointType { Fixed, Revolute, Prismatic };
+template <>
+struct EnumNames<JointType> {
+  static constexpr std::array<NamedValue<JointType>, 3> table{{{JointType::Fixed, "fixed"}, {JointType::Revolute, "revolute"}, {JointType::Prismatic, "prismatic"}}};
+};
 
 /// "fixed", "revolute" or "prismatic".
 const char* jointTypeName(JointType type);

@@ -8,6 +8,7 @@
 #include "riskspace/kinematics.hpp"
 #include "riskspace/linalg.hpp"
 #include "riskspace/model.hpp"
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
@@ -31,6 +32,10 @@ enum class OrientationMode {
   Pose,     ///< full pose: orientation stiffness and damping towards the target orientation
 };
 const char* orientationModeName(OrientationMode mode);
+template <>
+struct EnumNames<OrientationMode> {
+  static constexpr std::array<NamedValue<OrientationMode>, 3> table{{{OrientationMode::Free, "free"}, {OrientationMode::Damping, "damping"}, {OrientationMode::Pose, "pose"}}};
+};
 
 struct CartesianTarget {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();

@@ -26,6 +26,7 @@
 #include "riskspace/kinematics.hpp"
 #include "riskspace/model.hpp"
 #include "riskspace/scene.hpp"
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
@@ -35,6 +36,10 @@ enum class RiskShaping {
   PaperCubic,  ///< φ = r³/3, as in the paper's simulations (§4.1); violates φ(1) = 1
   Quartic,     ///< φ = r⁴: smoother activation (φ''' = 0 at r = 0 too, so the commanded acceleration's
                ///< derivative is continuous when a pair activates)
+};
+template <>
+struct EnumNames<RiskShaping> {
+  static constexpr std::array<NamedValue<RiskShaping>, 3> table{{{RiskShaping::Cubic, "cubic"}, {RiskShaping::PaperCubic, "paper_cubic"}, {RiskShaping::Quartic, "quartic"}}};
 };
 
 const char* riskShapingName(RiskShaping shaping);
@@ -53,6 +58,10 @@ enum class RiskBias {
                  ///< r̈_+ = J q̈ + h holds exactly; boxes and hulls keep the fixed-witness form. The sliding
                  ///< term switches when the closest feature does (a segment's end becomes its interior), so
                  ///< q̈_d then jumps
+};
+template <>
+struct EnumNames<RiskBias> {
+  static constexpr std::array<NamedValue<RiskBias>, 2> table{{{RiskBias::FixedWitness, "fixed_witness"}, {RiskBias::Exact, "exact"}}};
 };
 
 struct RiskOptions {
@@ -76,6 +85,10 @@ struct RiskOptions {
 
 enum class PairKind { Environment, Self, JointUpper, JointLower };
 const char* pairKindName(PairKind kind);
+template <>
+struct EnumNames<PairKind> {
+  static constexpr std::array<NamedValue<PairKind>, 4> table{{{PairKind::Environment, "environment"}, {PairKind::Self, "self"}, {PairKind::JointUpper, "joint_upper"}, {PairKind::JointLower, "joint_lower"}}};
+};
 
 struct RiskPair {
   PairKind kind = PairKind::Environment;
@@ -141,6 +154,10 @@ enum class RiskStatus {
   SceneMismatch,   ///< the SceneState was made for another scene (its layout differs)
 };
 const char* riskStatusName(RiskStatus status);
+template <>
+struct EnumNames<RiskStatus> {
+  static constexpr std::array<NamedValue<RiskStatus>, 4> table{{{RiskStatus::Ok, "ok"}, {RiskStatus::NonFiniteState, "non_finite_state"}, {RiskStatus::NonFiniteScene, "non_finite_scene"}, {RiskStatus::SceneMismatch, "scene_mismatch"}}};
+};
 
 /// One pair's state in one cycle.
 struct PairState {

@@ -29,11 +29,16 @@
 #include "riskspace/nominal.hpp"
 #include "riskspace/risk.hpp"
 #include "riskspace/trajectory.hpp"
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
 enum class PlantKind { Kinematic, MuJoCo };
 const char* plantKindName(PlantKind kind);
+template <>
+struct EnumNames<PlantKind> {
+  static constexpr std::array<NamedValue<PlantKind>, 2> table{{{PlantKind::Kinematic, "kinematic"}, {PlantKind::MuJoCo, "mujoco"}}};
+};
 
 struct Rates {
   double control = 20000.0;  ///< [Hz] controller and integration

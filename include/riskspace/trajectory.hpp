@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <vector>
+#include "riskspace/enum_names.hpp"
 
 namespace riskspace {
 
@@ -15,6 +16,10 @@ enum class TrajectoryBlend {
                    ///< sample() wraps the time around
 };
 const char* trajectoryBlendName(TrajectoryBlend blend);
+template <>
+struct EnumNames<TrajectoryBlend> {
+  static constexpr std::array<NamedValue<TrajectoryBlend>, 3> table{{{TrajectoryBlend::RestToRest, "rest_to_rest"}, {TrajectoryBlend::Spline, "spline"}, {TrajectoryBlend::PeriodicSpline, "periodic_spline"}}};
+};
 
 class Trajectory {
  public:
