@@ -31,6 +31,9 @@ set(riskspace_core_sources
   model.cpp
   kinematics.cpp
   geometry.cpp
+  geometry_primitives.cpp
+  geometry_box.cpp
+  geometry_gjk.cpp
   scene.cpp
   risk.cpp
   linalg.cpp
