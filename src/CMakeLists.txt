@@ -55,6 +55,12 @@ set(riskspace_io_sources
   scenario.cpp
   recording.cpp
   human_recording.cpp
+  human_recording_common.cpp
+  human_recording_kinect.cpp
+  human_recording_openpose.cpp
+  human_recording_riskspace_csv.cpp
+  human_recording_bvh.cpp
+  human_recording_writer.cpp
   ${embedded_cpp})
 
 function(riskspace_library name)

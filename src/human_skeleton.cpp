@@ -1,7 +1,7 @@
-// The canonical skeleton's joint names (include/riskspace/human_recording.hpp).
+// The canonical skeleton's joint names (include/riskspace/human_skeleton.hpp).
 #include <string>
 
-#include "riskspace/human_recording.hpp"
+#include "riskspace/human_skeleton.hpp"
 
 namespace riskspace {
 namespace {

@@ -9,6 +9,7 @@
 
 #include "riskspace/errors.hpp"
 #include "riskspace/human.hpp"
+#include "riskspace/human_recording.hpp"
 #include "riskspace/robots.hpp"
 #include "robot_yaml.hpp"
 #include "yaml_util.hpp"

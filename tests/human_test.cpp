@@ -17,6 +17,7 @@
 #include "planar_arm.hpp"
 #include "riskspace/errors.hpp"
 #include "riskspace/human.hpp"
+#include "riskspace/human_recording.hpp"
 #include "riskspace/robots.hpp"
 #include "riskspace/scenario.hpp"
 #include "riskspace/simulator.hpp"

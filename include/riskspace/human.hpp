@@ -1,5 +1,5 @@
 // A tracked person in the scene: a body model of capsules between skeleton joints, placed in the world
-// from a recording (include/riskspace/human_recording.hpp), and a model of how the controller senses it
+// from a recording (include/riskspace/human_skeleton.hpp), and a model of how the controller senses it
 // (frames arriving at their own times, with latency; hold or constant-velocity prediction between
 // arrivals; filtered velocities and accelerations; inferred and missing joints; stale data).
 //
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "riskspace/human_recording.hpp"
+#include "riskspace/human_skeleton.hpp"
 
 namespace riskspace {
 
