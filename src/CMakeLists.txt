@@ -31,6 +31,9 @@ set(riskspace_core_sources
   model.cpp
   kinematics.cpp
   geometry.cpp
+  geometry_primitives.cpp
+  geometry_box.cpp
+  geometry_gjk.cpp
   scene.cpp
   risk.cpp
   linalg.cpp
@@ -54,6 +57,12 @@ set(riskspace_io_sources
   scenario.cpp
   recording.cpp
   human_recording.cpp
+  human_recording_common.cpp
+  human_recording_kinect.cpp
+  human_recording_openpose.cpp
+  human_recording_riskspace_csv.cpp
+  human_recording_bvh.cpp
+  human_recording_writer.cpp
   ${embedded_cpp})
 
 function(riskspace_library name)

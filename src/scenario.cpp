@@ -10,6 +10,7 @@
 #include "riskspace/errors.hpp"
 #include "riskspace/format.hpp"
 #include "riskspace/human.hpp"
+#include "riskspace/human_recording.hpp"
 #include "riskspace/robots.hpp"
 #include "robot_yaml.hpp"
 #include "yaml_util.hpp"
@@ -113,21 +114,6 @@ Enum choice(const YamlField& f) {
   const std::string close = detail::closestMatch(s, names);
   f.failValue(s, "unknown choice (expected one of: " + enumNameList<Enum>() + ")" +
                      (close.empty() ? "" : "; did you mean '" + close + "'?"));
-}
-
-// The same from an explicit list (enums whose table is not public).
-template <class Enum>
-Enum choice(const YamlField& f, std::initializer_list<std::pair<const char*, Enum>> options) {
-  const std::string s = f.asString();
-  std::vector<std::string> names;
-  for (const auto& [name, value] : options) {
-    if (s == name) return value;
-    names.emplace_back(name);
-  }
-  const std::string close = detail::closestMatch(s, names);
-  std::string all;
-  for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
-  f.failValue(s, "unknown choice (expected one of: " + all + ")" + (close.empty() ? "" : "; did you mean '" + close + "'?"));
 }
 
 Eigen::VectorXd jointValues(const YamlField& f, const Model& m, const char* what) {
@@ -416,11 +402,7 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
                "timeout", "radii", "segments"});
   RecordingOptions ro;
   if (h.has("format"))
-    ro.format = choice<RecordingFormat>(h["format"], {{"auto", RecordingFormat::Auto},
-                                                      {"kinect2_csv", RecordingFormat::Kinect2Csv},
-                                                      {"bvh", RecordingFormat::Bvh},
-                                                      {"openpose3d", RecordingFormat::OpenPose3d},
-                                                      {"riskspace_csv", RecordingFormat::RiskspaceCsv}});
+    ro.format = choice<RecordingFormat>(h["format"]);
   if (h.has("frame_rate")) ro.frame_rate_hz = positive(h["frame_rate"]);
   if (h.has("length_scale")) ro.length_scale = positive(h["length_scale"]);
   HumanTrackOptions o;
