@@ -50,7 +50,7 @@ set(riskspace_io_sources
   dh.cpp
   robots.cpp
   scenario.cpp
-  recording.cpp
+  run_folder.cpp
   human_recording.cpp
   ${embedded_cpp})
 

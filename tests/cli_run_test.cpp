@@ -1,6 +1,7 @@
 // The riskspace program's `run`, `sweep` and `plot`: the files they write, what is in them, their errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "cli_support.hpp"
+#include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
 
 namespace riskspace {
@@ -34,7 +36,7 @@ using test::TempDir;
 const std::string kExperiment1 = RISKSPACE_SOURCE_DIR "/scenarios/paper/experiment1.yaml";
 
 // Experiment 1 up to 2.5 s: the obstacle appears at 1.79 s, so the run has all three phases.
-class RunFolder : public ::testing::Test {
+class RunCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
@@ -49,7 +51,7 @@ class RunFolder : public ::testing::Test {
   static inline CliRun* result_ = nullptr;
 };
 
-TEST_F(RunFolder, WritesEveryFile) {
+TEST_F(RunCommand, WritesEveryFile) {
   ASSERT_EQ(result_->status, 0) << result_->out;
   for (const char* f : {"timeseries.csv", "pairs.csv", "summary.json", "run.json", "scenario.yaml"})
     EXPECT_TRUE(fs::exists(folder() / f)) << f;
@@ -58,7 +60,7 @@ TEST_F(RunFolder, WritesEveryFile) {
   EXPECT_NE(result_->out.find("results in " + folder().string()), std::string::npos) << result_->out;
 }
 
-TEST_F(RunFolder, SummaryHasTheDocumentedKeysAndConsistentValues) {
+TEST_F(RunCommand, SummaryHasTheDocumentedKeysAndConsistentValues) {
   ASSERT_EQ(result_->status, 0) << result_->out;
   const auto s = readJson(folder() / "summary.json");
   for (const char* k : {"min_distance_m", "min_self_distance_m", "min_joint_limit_margin_rad", "max_risk_norm", "tracking_error_rms_m",
@@ -81,37 +83,40 @@ TEST_F(RunFolder, SummaryHasTheDocumentedKeysAndConsistentValues) {
   EXPECT_EQ(s["nonfinite_commands"], 0);
 }
 
-TEST_F(RunFolder, TimeSeriesHasTheDocumentedColumnsAndAgreesWithTheSummary) {
+TEST_F(RunCommand, TimeSeriesHasTheDocumentedColumnsAndAgreesWithTheSummary) {
   ASSERT_EQ(result_->status, 0) << result_->out;
-  const Csv ts = readCsv(folder() / "timeseries.csv");
+  const RunFolder run_folder = readRunFolder(folder().string());
+  const TimeSeries& ts = run_folder.series;
   for (const char* c : {"t", "status", "region", "m", "r_plus_norm", "min_distance", "min_self_distance", "min_joint_margin",
                         "sigma_min", "tracking_error", "q_elbow_joint", "qd_elbow_joint", "qdd_elbow_joint", "obstacle_visible"})
-    EXPECT_GE(ts.col(c), 0) << c;
+    EXPECT_NE(std::find(ts.columns().begin(), ts.columns().end(), c), ts.columns().end()) << c;
   // Logged at 200 Hz for 2.5 s, both ends included.
-  ASSERT_EQ(ts.rows.size(), 501u);
-  EXPECT_NEAR(ts.num(500, "t"), 2.5, 1e-9);
-  const auto s = readJson(folder() / "summary.json");
+  ASSERT_EQ(ts.rows(), 501u);
+  const std::vector<double>& t = ts["t"];
+  EXPECT_NEAR(t[500], 2.5, 1e-9);
+  const SimulationSummary& s = run_folder.summary;
   double min_d = INFINITY, max_r = 0, max_e = 0;
-  for (size_t i = 0; i < ts.rows.size(); ++i) {
-    ASSERT_EQ(ts.rows[i].size(), ts.header.size()) << "row " << i;
-    min_d = std::min(min_d, ts.num(i, "min_distance"));
-    max_r = std::max(max_r, ts.num(i, "r_plus_norm"));
-    max_e = std::max(max_e, ts.num(i, "tracking_error"));
+  for (size_t i = 0; i < ts.rows(); ++i) {
+    min_d = std::min(min_d, ts["min_distance"][i]);
+    max_r = std::max(max_r, ts["r_plus_norm"][i]);
+    max_e = std::max(max_e, ts["tracking_error"][i]);
     // The obstacle is visible exactly from its appearance on (the log sees what the world holds).
-    EXPECT_EQ(ts.num(i, "obstacle_visible") == 1.0, ts.num(i, "t") >= 1.79 - 1e-9) << "t = " << ts.num(i, "t");
+    EXPECT_EQ(ts["obstacle_visible"][i] == 1.0, t[i] >= 1.79 - 1e-9) << "t = " << t[i];
   }
   // The summary looks at every control cycle, the log at every 100th: the summary's extremes are at
   // least as extreme, and the log's are close (the motion is smooth).
-  EXPECT_LE(s["min_distance_m"].get<double>(), min_d + 1e-9);
-  EXPECT_GE(s["max_risk_norm"].get<double>(), max_r - 1e-9);
-  EXPECT_GE(s["tracking_error_max_m"].get<double>(), max_e - 1e-9);
-  EXPECT_NEAR(s["min_distance_m"].get<double>(), min_d, 5e-3);
-  EXPECT_NEAR(s["tracking_error_max_m"].get<double>(), max_e, 2e-3);
+  EXPECT_LE(s.min_distance_m, min_d + 1e-9);
+  EXPECT_GE(s.max_risk_norm, max_r - 1e-9);
+  EXPECT_GE(s.tracking_error_max_m, max_e - 1e-9);
+  EXPECT_NEAR(s.min_distance_m, min_d, 5e-3);
+  EXPECT_NEAR(s.tracking_error_max_m, max_e, 2e-3);
   // Before the obstacle no pair is active and the distance column is the robot's to nothing (infinite).
-  EXPECT_EQ(ts.num(0, "m"), 0);
+  EXPECT_EQ(ts["m"][0], 0);
+  EXPECT_EQ(ts.region()[0], Region::Outside);
+  EXPECT_EQ(ts["min_distance"][0], INFINITY);
 }
 
-TEST_F(RunFolder, TheWrittenScenarioReproducesTheRun) {
+TEST_F(RunCommand, TheWrittenScenarioReproducesTheRun) {
   ASSERT_EQ(result_->status, 0) << result_->out;
   // scenario.yaml holds the overrides: loading it gives the same configuration...
   const SimulationConfig c = loadScenario((folder() / "scenario.yaml").string());
@@ -227,7 +232,7 @@ std::pair<unsigned, unsigned> pngSize(const fs::path& p) {
   return {be(16), be(20)};
 }
 
-TEST_F(RunFolder, PlotDrawsTheFiguresWithTheBoundaryLayerShaded) {
+TEST_F(RunCommand, PlotDrawsTheFiguresWithTheBoundaryLayerShaded) {
   ASSERT_EQ(result_->status, 0) << result_->out;
   const fs::path out = dir_->path() / "plots";
   const CliRun r = run("plot " + folder().string() + " -o " + out.string());
@@ -238,14 +243,15 @@ TEST_F(RunFolder, PlotDrawsTheFiguresWithTheBoundaryLayerShaded) {
     EXPECT_EQ(pngSize(out / f), std::make_pair(840u, 360u)) << f;
   EXPECT_EQ(pngSize(out / "overview.png"), std::make_pair(840u, 960u));
   // The shaded intervals are the run's S_B intervals, read independently from the time series.
-  const Csv ts = readCsv(folder() / "timeseries.csv");
+  const TimeSeries ts = readRunFolder(folder().string()).series;
+  const std::vector<double>& t = ts["t"];
   std::vector<std::pair<double, double>> expect;
   bool in = false;
-  for (size_t i = 0; i < ts.rows.size(); ++i) {
-    const bool b = ts.rows[i][static_cast<size_t>(ts.col("region"))] == "S_B";
-    if (b && !in) expect.emplace_back(ts.num(i, "t"), ts.num(i, "t"));
-    if (!b && in) expect.back().second = ts.num(i, "t");
-    if (b && i + 1 == ts.rows.size()) expect.back().second = ts.num(i, "t");
+  for (size_t i = 0; i < ts.rows(); ++i) {
+    const bool b = ts.region()[i] == Region::Boundary;
+    if (b && !in) expect.emplace_back(t[i], t[i]);
+    if (!b && in) expect.back().second = t[i];
+    if (b && i + 1 == ts.rows()) expect.back().second = t[i];
     in = b;
   }
   ASSERT_FALSE(expect.empty()) << "the run never entered the boundary layer: the shading is not exercised";

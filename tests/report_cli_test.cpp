@@ -18,6 +18,7 @@
 #include "cli_support.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/risk.hpp"
+#include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
 
 namespace riskspace {
@@ -42,8 +43,6 @@ json reportData(const fs::path& html) {
   return json::parse(text);
 }
 
-using test::Csv;
-using test::readCsv;
 using test::TempDir;
 
 const std::string kExperiment1 = RISKSPACE_SOURCE_DIR "/scenarios/paper/experiment1.yaml";
@@ -75,7 +74,10 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
 
   // Frames: 30 per simulated second, 120 while a pair is active, at most 60 per second over the run; the
   // first and last rows and the closest approach included, in time order.
-  const Csv ts = readCsv(run_dir / "timeseries.csv");
+  const RunFolder folder = readRunFolder(run_dir.string());
+  const TimeSeries& ts = folder.series;
+  const std::vector<double>& ts_t = ts["t"];
+  const std::vector<double>& ts_d = ts["min_distance"];
   const json& f = d["frames"];
   const size_t nf = f["t"].size();
   EXPECT_LE(nf, static_cast<size_t>(60 * 4));
@@ -95,8 +97,8 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
   EXPECT_GT(active_frames, 30u);
   {
     double best = INFINITY, t_best = -1;
-    for (size_t i = 0; i < ts.rows.size(); ++i)
-      if (ts.num(i, "min_distance") < best) best = ts.num(i, "min_distance"), t_best = ts.num(i, "t");
+    for (size_t i = 0; i < ts.rows(); ++i)
+      if (ts_d[i] < best) best = ts_d[i], t_best = ts_t[i];
     bool found = false;
     for (const auto& v : f["t"]) found = found || std::abs(v.get<double>() - t_best) < 1e-9;
     EXPECT_TRUE(found) << "the closest approach (t = " << t_best << ") is not a frame";
@@ -113,12 +115,12 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
   ASSERT_EQ(d["pairs"].size(), space.pairs().size());
   for (size_t i = 0; i < space.pairs().size(); ++i) EXPECT_EQ(d["pairs"][i]["name"], space.pairs()[i].name) << i;
   {
-    const Csv pc = readCsv(run_dir / "pairs.csv");
+    ASSERT_TRUE(folder.pairs.has_value()) << "no pairs.csv";
     for (size_t k = 0; k < nf; ++k) {
       const double t = f["t"][k].get<double>();
       std::vector<std::array<double, 3>> want, got;  // pair, distance, r_plus
-      for (size_t i = 0; i < pc.rows.size(); ++i)
-        if (std::abs(pc.num(i, "t") - t) < 1e-9) want.push_back({pc.num(i, "pair"), pc.num(i, "distance"), pc.num(i, "r_plus")});
+      for (const PairSample& p : *folder.pairs)
+        if (std::abs(p.t - t) < 1e-9) want.push_back({static_cast<double>(p.pair), p.distance, p.r_plus});
       for (size_t p = f["pair_offsets"][k].get<size_t>(); p < f["pair_offsets"][k + 1].get<size_t>(); ++p)
         got.push_back({f["pair_index"][p].get<double>(), f["pair_distance"][p].get<double>(), f["pair_data"][7 * p + 6].get<double>()});
       ASSERT_EQ(got.size(), want.size()) << "t = " << t;
@@ -138,8 +140,8 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
   for (size_t k = 0; k < nf; ++k) {
     const double t = f["t"][k].get<double>();
     size_t row = 0;
-    while (row + 1 < ts.rows.size() && ts.num(row, "t") < t - 1e-9) ++row;
-    for (int j = 0; j < c.model.dof(); ++j) q[j] = ts.num(row, "q_" + c.model.dofNames()[static_cast<size_t>(j)]);
+    while (row + 1 < ts.rows() && ts_t[row] < t - 1e-9) ++row;
+    for (int j = 0; j < c.model.dof(); ++j) q[j] = ts["q_" + c.model.dofNames()[static_cast<size_t>(j)]][row];
     forwardKinematics(c.model, kin, q);
     for (size_t b = 0; b < nr; ++b) {
       const WorldShape w = robotWorldShape(space, kin, static_cast<int>(b));
@@ -148,19 +150,19 @@ TEST(Report, HoldsTheRunsDataDownsampledAsDocumented) {
     EXPECT_EQ(f["visible"][k * nb + nr].get<int>() == 1, t >= 1.79 - 1e-9 && t < 3.16 - 1e-9) << "t = " << t;
     with_pairs += f["pair_offsets"][k + 1].get<size_t>() > f["pair_offsets"][k].get<size_t>();
     // Regions as logged.
-    const std::string reg = ts.rows[row][ts.col("region")];
-    EXPECT_EQ(f["region"][k].get<int>(), reg == "S_P" ? 1 : (reg == "S_B" ? 2 : 0));
+    const Region reg = ts.region()[row];
+    EXPECT_EQ(f["region"][k].get<int>(), reg == Region::Protected ? 1 : (reg == Region::Boundary ? 2 : 0));
   }
   EXPECT_GT(with_pairs, 10u);  // the obstacle was avoided while it was there
 
   // Series: every row of a short run; the minimum shown is the logged one (and the summary's, since the
   // log rate is the command rate); the shaded intervals are the logged S_B intervals.
   const json& s = d["series"];
-  ASSERT_EQ(s["t"].size(), ts.rows.size());
+  ASSERT_EQ(s["t"].size(), ts.rows());
   double min_shown = INFINITY, min_logged = INFINITY;
   for (const auto& v : s["min_distance"])
     if (!v.is_null()) min_shown = std::min(min_shown, v.get<double>());
-  for (size_t i = 0; i < ts.rows.size(); ++i) min_logged = std::min(min_logged, ts.num(i, "min_distance"));
+  for (double v : ts_d) min_logged = std::min(min_logged, v);
   EXPECT_NEAR(min_shown, min_logged, 1e-6 * min_logged);
   EXPECT_NEAR(min_shown, summary["min_distance_m"].get<double>(), 1e-6);
   ASSERT_FALSE(d["boundary_layer_intervals_s"].empty());
@@ -181,12 +183,12 @@ TEST(Report, ALongRunStaysSmall) {
   const json d = reportData(dir.path() / "long.html");
   EXPECT_LE(d["frames"]["t"].size(), 60u * 60);
   EXPECT_LE(d["series"]["t"].size(), 20000u);
-  const Csv ts = readCsv(run_dir / "timeseries.csv");
-  ASSERT_EQ(ts.rows.size(), 12001u);  // the CSV stays complete
+  const TimeSeries ts = readRunFolder(run_dir.string()).series;
+  ASSERT_EQ(ts.rows(), 12001u);  // the CSV stays complete
   double min_shown = INFINITY, min_logged = INFINITY;
   for (const auto& v : d["series"]["min_distance"])
     if (!v.is_null()) min_shown = std::min(min_shown, v.get<double>());
-  for (size_t i = 0; i < ts.rows.size(); ++i) min_logged = std::min(min_logged, ts.num(i, "min_distance"));
+  for (double v : ts["min_distance"]) min_logged = std::min(min_logged, v);
   EXPECT_NEAR(min_shown, min_logged, 1e-6 * min_logged);
 }
 
@@ -227,7 +229,8 @@ TEST(Report, NamesTheFileLineAndValueOfADamagedRun) {
     const std::string text = edit(slurp(p));
     std::ofstream(p, std::ios::binary) << text;
   };
-  const std::string good_summary = slurp(run_dir / "summary.json"), good_ts = slurp(run_dir / "timeseries.csv");
+  const std::string good_summary = slurp(run_dir / "summary.json"), good_ts = slurp(run_dir / "timeseries.csv"),
+                    good_run = slurp(run_dir / "run.json");
   struct Case {
     const char* what;
     std::function<void()> damage;
@@ -248,10 +251,24 @@ TEST(Report, NamesTheFileLineAndValueOfADamagedRun) {
          });
        },
        {"timeseries.csv:4", "t", "not a number", "abc"}},
+      {"a renamed column",
+       [&] {
+         rewrite(run_dir / "timeseries.csv", [](std::string t) { return t.replace(t.find(",min_distance,"), 14, ",min_dist,"); });
+       },
+       {"timeseries.csv:1", "column 7", "min_dist", "unknown column"}},
+      {"a key left out of run.json",
+       [&] {
+         rewrite(run_dir / "run.json", [](std::string t) {
+           const size_t a = t.find("  \"robot_source\"");
+           return t.erase(a, t.find('\n', a) + 1 - a);
+         });
+       },
+       {"run.json:1", "robot_source", "missing key"}},
   };
   for (const Case& c : cases) {
     std::ofstream(run_dir / "summary.json", std::ios::binary) << good_summary;
     std::ofstream(run_dir / "timeseries.csv", std::ios::binary) << good_ts;
+    std::ofstream(run_dir / "run.json", std::ios::binary) << good_run;
     c.damage();
     const CliRun r = run("report " + run_dir.string());
     EXPECT_EQ(r.status, 2) << c.what << ": " << r.out;

@@ -24,7 +24,7 @@
 
 #include "riskspace/errors.hpp"
 #include "riskspace/mujoco_plant.hpp"
-#include "riskspace/recording.hpp"
+#include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
 #include "riskspace/simulator.hpp"
 
@@ -212,17 +212,6 @@ TEST(ScenarioDocs, EveryChoiceTheLoaderKnowsIsDocumented) {
 
 // ---- outputs of a real run --------------------------------------------------------------------------------
 
-std::vector<std::string> csvHeader(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> cols;
-  std::stringstream ss(line);
-  std::string c;
-  while (std::getline(ss, c, ',')) cols.push_back(trim(c));
-  return cols;
-}
-
 // Every key of a JSON document as a path: "a", "a.b" for nested objects, "a[].b" in the objects of a list.
 class JsonKeys {
  public:
@@ -348,8 +337,8 @@ environment:
     config_ = new riskspace::SimulationConfig(riskspace::loadScenarioString(yaml, "docs_output_check.yaml", ""));
     dir_ = new std::string((fs::temp_directory_path() / ("riskspace_scenario_docs_test_" + std::to_string(::getpid()))).string());
     {
-      riskspace::RunRecorder rec(*dir_, yaml);
-      riskspace::simulate(*config_, &rec);
+      riskspace::RunWriter writer(*dir_, yaml);
+      riskspace::simulate(*config_, &writer);
     }
   }
   static void TearDownTestSuite() {
@@ -378,14 +367,17 @@ riskspace::SimulationConfig* RecordedRun::config_ = nullptr;
 std::string* RecordedRun::dir_ = nullptr;
 
 TEST_F(RecordedRun, EveryTimeSeriesColumnIsDocumented) {
-  const std::vector<std::string> cols = csvHeader(*dir_ + "/timeseries.csv");
+  // The header as written (readRunFolder refuses a header that is not timeSeriesColumns of the run).
+  const std::vector<std::string> cols = riskspace::readRunFolder(*dir_).series.columns();
   ASSERT_GE(cols.size(), 20u + 3u * 6u + 2u * 7u) << "timeseries.csv has too few columns";
   for (const auto& c : cols) expectDocumented(pattern(c), "timeseries.csv column '" + c + "', documented as");
 }
 
 TEST_F(RecordedRun, EveryPairsColumnIsDocumented) {
-  const std::vector<std::string> cols = csvHeader(*dir_ + "/pairs.csv");
-  ASSERT_GE(cols.size(), 10u) << "pairs.csv missing or too short";
+  // readRunFolder refuses a pairs.csv whose header is not these columns.
+  ASSERT_TRUE(riskspace::readRunFolder(*dir_).pairs.has_value()) << "pairs.csv missing";
+  const std::vector<std::string> cols = riskspace::pairsColumns();
+  ASSERT_GE(cols.size(), 10u) << "pairs.csv too short";
   for (const auto& c : cols) expectDocumented(c, "pairs.csv column");
 }
 

@@ -10,7 +10,6 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +18,7 @@
 #include "riskspace/errors.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/risk.hpp"
+#include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
 
 namespace riskspace::cli {
@@ -33,87 +33,10 @@ constexpr double kMaxMeanFrameRate = 60.0;  // ... at most, over the run
 constexpr size_t kMaxFrames = 9000;          // ... and at most this many (long runs: fewer per second)
 constexpr size_t kMaxSeriesPoints = 20000;
 
-std::string readFile(const fs::path& p, const std::string& what) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string(), 0, what, p.string(), "cannot open file (is this a run folder of `riskspace run`?)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// A JSON file of the run folder; a syntax error names the file, the line and what was found.
-json readJson(const fs::path& p, const std::string& what) {
-  const std::string text = readFile(p, what);
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    const size_t at = std::min(text.size(), static_cast<size_t>(e.byte > 0 ? e.byte - 1 : 0));
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-    const size_t bol = text.rfind('\n', at == 0 ? 0 : at - 1);
-    const size_t start = bol == std::string::npos ? 0 : bol + 1;
-    std::string near = text.substr(start, std::min<size_t>(40, text.find('\n', start) - start));
-    throw InputError(p.string(), line, what, near, "not valid JSON (a truncated or edited run folder?)");
-  }
-}
-
 const char* embedded(const char* name) {
   for (const EmbeddedFile* f = kEmbeddedFiles; f->name; ++f)
     if (std::string(f->name) == name) return f->text;
   return nullptr;
-}
-
-// A CSV file of numbers and words, by column name (the run folder's files have no quoted fields).
-struct Table {
-  std::string source;
-  std::vector<std::string> header;
-  std::map<std::string, size_t> index;
-  std::vector<std::vector<std::string>> rows;
-
-  bool has(const std::string& c) const { return index.count(c) > 0; }
-  size_t col(const std::string& c) const {
-    const auto it = index.find(c);
-    if (it == index.end()) throw InputError(source, 1, "column", c, "missing column");
-    return it->second;
-  }
-  double num(size_t row, size_t c) const {
-    const std::string& s = rows[row][c];
-    if (s.empty()) return NAN;
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str()) throw InputError(source, static_cast<int>(row) + 2, header[c], s, "not a number");
-    return v;
-  }
-};
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  for (size_t i = 0; i <= line.size(); ++i)
-    if (i == line.size() || line[i] == ',') {
-      out.push_back(line.substr(start, i - start));
-      start = i + 1;
-    }
-  return out;
-}
-
-Table readTable(const fs::path& p) {
-  Table t;
-  t.source = p.string();
-  std::istringstream in(readFile(p, "run file"));
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(t.source, 1, "header", "", "empty file");
-  t.header = split(line);
-  for (size_t i = 0; i < t.header.size(); ++i) t.index[t.header[i]] = i;
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    t.rows.push_back(split(line));
-    if (t.rows.back().size() != t.header.size())
-      throw InputError(t.source, n, "row", std::to_string(t.rows.back().size()) + " fields",
-                       "expected " + std::to_string(t.header.size()) + " (a truncated run?)");
-  }
-  return t;
 }
 
 // Positions to 0.1 mm (what a display needs; keeps the file small).
@@ -174,28 +97,25 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   if ((!js || !css) && data_arg.empty())
     throw Error("this build of riskspace has no report viewer: it is bundled from report/ with npm at build time "
                 "(run scripts/install-deps, then rebuild); --data FILE writes the report's data alone");
-  const json run = readJson(dir / "run.json", "run.json");
-  const json summary = readJson(dir / "summary.json", "summary.json");
-  const std::string scenario_text = readFile(dir / "scenario.yaml", "scenario.yaml");
+  const RunFolder folder = readRunFolder(dir_arg);
+  const TimeSeries& ts = folder.series;
   // The scenario again, for the robot and the bodies' shapes; its relative paths start where the
   // original file was.
-  std::string base = run.value("scenario_dir", "");
-  if (base.empty() || !fs::exists(base)) base = fs::path(run.value("source", "")).parent_path().string();
-  const SimulationConfig config = loadScenarioString(scenario_text, (dir / "scenario.yaml").string(), base);
+  std::string base = folder.run.scenario_dir;
+  if (base.empty() || !fs::exists(base)) base = fs::path(folder.run.source).parent_path().string();
+  const SimulationConfig config = loadScenarioString(folder.scenario_yaml, (dir / "scenario.yaml").string(), base);
   const Model& model = config.model;
   const RiskSpace space(model, config.scene, config.risk);
-  const Table ts = readTable(dir / "timeseries.csv");
-  if (ts.rows.empty()) throw InputError(ts.source, 2, "rows", "", "no samples");
-  const size_t n = ts.rows.size();
-  const size_t c_t = ts.col("t"), c_region = ts.col("region");
-  std::vector<double> t(n);
-  for (size_t i = 0; i < n; ++i) t[i] = ts.num(i, c_t);
+  if (ts.rows() == 0) throw InputError(ts.source(), 2, "rows", "", "no samples");
+  const size_t n = ts.rows();
+  const std::vector<double>& t = ts["t"];
+  const std::vector<Region>& region = ts.region();
 
   json data;
   data["schema"] = "riskspace.report/1";
-  data["title"] = summary.value("scenario", config.name);
-  data["summary"] = summary;
-  data["scenario_yaml"] = scenario_text;
+  data["title"] = folder.summary.scenario;
+  data["summary"] = json::parse(summaryJson(folder.summary));
+  data["scenario_yaml"] = folder.scenario_yaml;
   data["cartesian_buffer_m"] = config.risk.cartesian_buffer;
   data["sigma_threshold"] = config.vic.sigma_threshold;
 
@@ -234,13 +154,11 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   // Long runs: the 30 per second thin out so that they are at most half of kMaxFrames.
   const size_t stride = std::max(strideFor(kMaxFrameRate), (2 * n + kMaxFrames - 1) / kMaxFrames);
   std::vector<bool> active(n);
-  for (size_t i = 0; i < n; ++i) active[i] = ts.rows[i][c_region] == "S_P" || ts.rows[i][c_region] == "S_B";
+  for (size_t i = 0; i < n; ++i) active[i] = region[i] == Region::Protected || region[i] == Region::Boundary;
+  const std::vector<double>& min_distance = ts["min_distance"];
   size_t closest = 0;
-  {
-    const size_t c_d = ts.col("min_distance");
-    for (size_t i = 0; i < n; ++i)
-      if (std::isfinite(ts.num(i, c_d)) && (!std::isfinite(ts.num(closest, c_d)) || ts.num(i, c_d) < ts.num(closest, c_d))) closest = i;
-  }
+  for (size_t i = 0; i < n; ++i)
+    if (std::isfinite(min_distance[i]) && (!std::isfinite(min_distance[closest]) || min_distance[i] < min_distance[closest])) closest = i;
   const size_t budget = std::min(kMaxFrames, static_cast<size_t>(std::ceil(kMaxMeanFrameRate * std::max(duration, 1.0))));
   std::vector<size_t> frame_rows;
   for (size_t active_stride = strideFor(kActiveFrameRate);; active_stride *= 2) {
@@ -250,36 +168,33 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
     if (frame_rows.size() <= budget || active_stride >= stride) break;
   }
 
-  // Active pairs by log time (the same printed time in both files).
-  std::map<std::string, std::vector<size_t>> pairs_at;
-  Table pt;
-  const bool have_pairs = fs::exists(dir / "pairs.csv");
-  if (have_pairs) {
-    pt = readTable(dir / "pairs.csv");
-    const size_t c = pt.col("t");
-    for (size_t i = 0; i < pt.rows.size(); ++i) pairs_at[pt.rows[i][c]].push_back(i);
-  }
+  // Active pairs by log time (the same printed time in both files, so the same number).
+  std::map<double, std::vector<size_t>> pairs_at;
+  if (folder.pairs)
+    for (size_t i = 0; i < folder.pairs->size(); ++i)
+      if (!std::isnan((*folder.pairs)[i].t)) pairs_at[(*folder.pairs)[i].t].push_back(i);
 
-  std::vector<size_t> qcol;
-  for (const auto& d : model.dofNames()) qcol.push_back(ts.col("q_" + d));
+  std::vector<const std::vector<double>*> qcol;
+  for (const auto& d : model.dofNames()) qcol.push_back(&ts["q_" + d]);
+  using Column = const std::vector<double>*;
   struct EnvCols {
-    size_t vis, ax, ay, az, bx, by, bz;
+    Column vis, ax, ay, az, bx, by, bz;
   };
   std::vector<EnvCols> ec;
   for (const auto& b : config.scene.bodies)
-    ec.push_back({ts.col(b.name + "_visible"), ts.col(b.name + "_ax"), ts.col(b.name + "_ay"), ts.col(b.name + "_az"),
-                  ts.col(b.name + "_bx"), ts.col(b.name + "_by"), ts.col(b.name + "_bz")});
+    ec.push_back({&ts[b.name + "_visible"], &ts[b.name + "_ax"], &ts[b.name + "_ay"], &ts[b.name + "_az"], &ts[b.name + "_bx"],
+                  &ts[b.name + "_by"], &ts[b.name + "_bz"]});
 
   json ft = json::array(), fregion = json::array(), fvis = json::array(), fa = json::array(), fb = json::array(),
        fq = json::array(), flink = json::array(), poff = json::array(), pdata = json::array(), pindex = json::array(),
        pdist = json::array();
-  auto regionCode = [](const std::string& r) { return r == "S_P" ? 1 : (r == "S_B" ? 2 : 0); };
+  auto regionCode = [](Region r) { return r == Region::Protected ? 1 : (r == Region::Boundary ? 2 : 0); };
   Eigen::VectorXd q(model.dof());
   long pairs_total = 0;
   for (size_t row : frame_rows) {
     ft.push_back(sig(t[row]));
-    fregion.push_back(regionCode(ts.rows[row][c_region]));
-    for (int d = 0; d < model.dof(); ++d) q[d] = ts.num(row, qcol[static_cast<size_t>(d)]);
+    fregion.push_back(regionCode(region[row]));
+    for (int d = 0; d < model.dof(); ++d) q[d] = (*qcol[static_cast<size_t>(d)])[row];
     forwardKinematics(model, kin, q);
     for (int i = 0; i < nr; ++i) {
       const WorldShape w = robotWorldShape(space, kin, i);
@@ -292,12 +207,12 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
     for (int e = 0; e < ne; ++e) {
       const EnvCols& c = ec[static_cast<size_t>(e)];
       const EnvironmentBody& body = config.scene.bodies[static_cast<size_t>(e)];
-      fvis.push_back(ts.num(row, c.vis) == 1.0 ? 1 : 0);
+      fvis.push_back((*c.vis)[row] == 1.0 ? 1 : 0);
       const WorldShape w = environmentWorldShape(space, rest, e);  // orientation: the rest pose's (scripts move the origin)
       const bool capsule = std::holds_alternative<Capsule>(body.shape);
-      const std::array<size_t, 3> ca{c.ax, c.ay, c.az}, cb{c.bx, c.by, c.bz};
-      for (size_t k : ca) fa.push_back(mm(ts.num(row, k)));
-      for (size_t k : capsule ? cb : ca) fb.push_back(mm(ts.num(row, k)));
+      const std::array<Column, 3> ca{c.ax, c.ay, c.az}, cb{c.bx, c.by, c.bz};
+      for (Column k : ca) fa.push_back(mm((*k)[row]));
+      for (Column k : capsule ? cb : ca) fb.push_back(mm((*k)[row]));
       pushQuat(fq, w.R);
     }
     for (int l : links) {
@@ -306,17 +221,17 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
       pushQuat(flink, pose.linear());
     }
     poff.push_back(pairs_total);
-    if (have_pairs) {
-      const auto it = pairs_at.find(ts.rows[row][c_t]);
-      if (it != pairs_at.end())
-        for (size_t pr : it->second) {
-          for (const char* c : {"ax", "ay", "az", "bx", "by", "bz"}) pdata.push_back(mm(pt.num(pr, pt.col(c))));
-          pdata.push_back(sig(pt.num(pr, pt.col("r_plus"))));
-          pindex.push_back(static_cast<long>(pt.num(pr, pt.col("pair"))));
-          pdist.push_back(sig(pt.num(pr, pt.col("distance"))));
-          ++pairs_total;
-        }
-    }
+    const auto it = pairs_at.find(t[row]);
+    if (it != pairs_at.end())
+      for (size_t pr : it->second) {
+        const PairSample& p = (*folder.pairs)[pr];
+        for (int k = 0; k < 3; ++k) pdata.push_back(mm(p.point_a[k]));
+        for (int k = 0; k < 3; ++k) pdata.push_back(mm(p.point_b[k]));
+        pdata.push_back(sig(p.r_plus));
+        pindex.push_back(static_cast<long>(p.pair));
+        pdist.push_back(sig(p.distance));
+        ++pairs_total;
+      }
   }
   poff.push_back(pairs_total);
   data["frames"] = {{"t", ft}, {"region", fregion}, {"visible", fvis}, {"a", fa}, {"b", fb}, {"q", fq},
@@ -324,14 +239,12 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
                     {"pair_distance", pdist}};
   // The risk space's pairs, as run.json lists them (pair_index refers to these).
   json pair_list = json::array();
-  for (const auto& p : run.value("pairs", json::array()))
-    pair_list.push_back({{"name", p.value("name", "")}, {"kind", p.value("kind", "")}});
+  for (const RunInfo::Pair& p : folder.run.pairs) pair_list.push_back({{"name", p.name}, {"kind", p.kind}});
   data["pairs"] = pair_list;
 
   // Series: every row, or per bucket the rows of the least and the largest closest distance (so that the
   // minimum shown is the run's logged minimum).
   std::vector<size_t> srows;
-  const size_t c_d = ts.col("min_distance");
   if (n <= kMaxSeriesPoints) {
     for (size_t i = 0; i < n; ++i) srows.push_back(i);
   } else {
@@ -339,9 +252,9 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
     for (size_t s0 = 0; s0 < n; s0 += bucket) {
       size_t lo = s0, hi = s0;
       for (size_t i = s0; i < std::min(n, s0 + bucket); ++i) {
-        const double v = ts.num(i, c_d);
-        if (v < ts.num(lo, c_d) || !std::isfinite(ts.num(lo, c_d))) lo = i;
-        if (v > ts.num(hi, c_d) || !std::isfinite(ts.num(hi, c_d))) hi = i;
+        const double v = min_distance[i];
+        if (v < min_distance[lo] || !std::isfinite(min_distance[lo])) lo = i;
+        if (v > min_distance[hi] || !std::isfinite(min_distance[hi])) hi = i;
       }
       srows.push_back(std::min(lo, hi));
       if (lo != hi) srows.push_back(std::max(lo, hi));
@@ -351,11 +264,11 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   series["t"] = json::array();
   for (size_t i : srows) series["t"].push_back(sig(t[i]));
   for (const char* name : {"min_distance", "r_plus_norm", "tracking_error", "sigma_min"}) {
-    const size_t c = ts.col(name);
+    const std::vector<double>& c = ts[name];
     json v = json::array();
     const bool sigma = std::string(name) == "sigma_min";
-    const size_t cm = ts.col("m");
-    for (size_t i : srows) v.push_back(sigma && ts.num(i, cm) == 0 ? json(nullptr) : numberOrNull(ts.num(i, c)));
+    const std::vector<double>& m = ts["m"];
+    for (size_t i : srows) v.push_back(sigma && m[i] == 0 ? json(nullptr) : numberOrNull(c[i]));
     series[name] = v;
   }
   data["series"] = series;
@@ -363,7 +276,7 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   bool in = false;
   double start = 0;
   for (size_t i = 0; i < n; ++i) {
-    const bool b = ts.rows[i][c_region] == "S_B";
+    const bool b = region[i] == Region::Boundary;
     if (b && !in) start = t[i];
     if (!b && in) intervals.push_back({start, t[i]});
     in = b;

@@ -16,7 +16,7 @@
 
 #include "commands.hpp"
 #include "riskspace/errors.hpp"
-#include "riskspace/recording.hpp"
+#include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
 
 namespace riskspace::cli {
@@ -58,9 +58,9 @@ std::vector<std::string> splitValues(const std::string& s) {
   return out;
 }
 
-class ProgressBar : public RunRecorder {
+class ProgressBar : public RunWriter {
  public:
-  ProgressBar(const std::string& dir, const std::string& text, bool show) : RunRecorder(dir, text), show_(show) {}
+  ProgressBar(const std::string& dir, const std::string& text, bool show) : RunWriter(dir, text), show_(show) {}
   void onProgress(double t, double duration) override {
     if (!show_) return;
     const int width = 40;
@@ -71,7 +71,7 @@ class ProgressBar : public RunRecorder {
     std::fflush(stderr);
   }
   void onFinish(const SimulationSummary& s) override {
-    RunRecorder::onFinish(s);
+    RunWriter::onFinish(s);
     if (show_) std::fprintf(stderr, "\r%70s\r", "");
   }
 
@@ -119,8 +119,8 @@ void runOne(const RunOptions& o) {
   for (const auto& s : o.sets) overrides.push_back(splitSet(s));
   const SimulationConfig config = loadScenario(o.scenario, overrides);
   const std::string text = resolvedScenarioText(readText(o.scenario), o.scenario, overrides);
-  ProgressBar rec(o.out, text, !o.quiet && isatty(STDERR_FILENO));
-  const SimulationSummary s = simulate(config, &rec);
+  ProgressBar writer(o.out, text, !o.quiet && isatty(STDERR_FILENO));
+  const SimulationSummary s = simulate(config, &writer);
   if (!o.quiet) printSummary(s, o.out);
 }
 
@@ -171,8 +171,8 @@ void runSweep(const SweepOptions& o) {
       std::snprintf(name, sizeof name, "run_%03zu", i);
       try {
         const SimulationConfig config = loadScenario(o.scenario, grid[i]);
-        RunRecorder rec(o.out + "/" + name, resolvedScenarioText(text, o.scenario, grid[i]));
-        results[i] = simulate(config, &rec);
+        RunWriter writer(o.out + "/" + name, resolvedScenarioText(text, o.scenario, grid[i]));
+        results[i] = simulate(config, &writer);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }

@@ -1,5 +1,5 @@
 // What the tests of the riskspace program share: running it (RISKSPACE_CLI, set per test target) and
-// reading what it wrote (files, JSON, CSV), in a temporary folder of their own.
+// reading what it wrote (files, JSON, sweep.csv), in a temporary folder of their own.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -52,7 +52,8 @@ inline std::string slurp(const fs::path& p) {
 
 inline nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
 
-/// A CSV file as columns of text (double quotes group a field; a trailing comma is an empty field).
+/// A CSV file as columns of text (double quotes group a field; a trailing comma is an empty field): for
+/// sweep.csv. A run folder's files are read with riskspace::readRunFolder.
 struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
