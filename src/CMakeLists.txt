@@ -55,7 +55,7 @@ set(riskspace_io_sources
   dh.cpp
   robots.cpp
   scenario.cpp
-  recording.cpp
+  run_folder.cpp
   human_recording.cpp
   human_recording_common.cpp
   human_recording_kinect.cpp
