@@ -1,6 +1,10 @@
 // One whole control cycle: kinematics, the risk space against a standing person of 20 capsules close
 // enough to activate several pairs (plus self pairs and joint limits), the SVD, the virtual impedance law,
 // and the Cartesian impedance nominal controller. The paper's cycle took 50 µs.
+//   BM_Cycle_*           the pieces called by hand (evaluate, the nominal, command)
+//   BM_AvoidanceCycle_*  the same through the cycle object (avoidance.hpp: cycle()), which adds the stale
+//                        and non-finite guards, the limits and the telemetry: the ratio of the two is the
+//                        object's cost.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -9,6 +13,7 @@
 
 #include "bench_util.hpp"
 #include "mannequin.hpp"
+#include "riskspace/avoidance.hpp"
 #include "riskspace/controller.hpp"
 #include "riskspace/nominal.hpp"
 #include "riskspace/robots.hpp"
@@ -18,7 +23,7 @@ namespace {
 
 // `moving`: the arm sweeps slowly through 2000 configurations (1 mrad per cycle at most) instead of
 // standing still, so the SVD's warm start has work to do every cycle, as in a control loop.
-void Cycle(benchmark::State& state, const std::string& robot, bool moving) {
+void Cycle(benchmark::State& state, const std::string& robot, bool moving, bool object) {
   const Model model = loadBuiltinRobot(robot);
   Scene scene;
   Eigen::Isometry3d person = Eigen::Isometry3d::Identity();
@@ -49,21 +54,43 @@ void Cycle(benchmark::State& state, const std::string& robot, bool moving) {
       for (int j = 0; j < model.dof(); ++j) qi[j] += 0.3 * std::sin(2 * M_PI * i / 2000.0 + j) - 0.3 * std::sin(j);
     path.push_back(qi);
   }
+  // The cycle object with the same law, nominal task and target.
+  AvoidanceConfig cfg;
+  cfg.law = AvoidanceKind::VirtualImpedance;
+  cfg.nominal.kind = NominalTaskParams::Kind::CartesianImpedance;
+  const AvoidanceController ctrl(model, scene, RiskOptions{}, cfg);
+  AvoidanceWorkspace aws(ctrl);
+  RobotState rs(model.dof());
+  References refs(model.dof());
+  Command cmd(model.dof());
+  rs.qd = qd;
+  refs.cartesian = target;
   Latency lat;
   long active = 0, in_layer = 0, sweeps = 0;
   size_t step = 0;
   for (auto _ : state) {
     const Eigen::VectorXd& qi = path[step];
     step = step + 1 == path.size() ? 0 : step + 1;
-    lat.start();
-    evaluate(vic, ws, qi, qd, st);
-    cart.compute(model, ws.risk.kinematics, qd, target, qdd_o);
-    command(vic, ws, qd, qdd_o, qdd);
-    lat.stop();
-    active += ws.telemetry.m;
-    sweeps += ws.svd.sweeps();
-    in_layer += ws.telemetry.in_layer;
-    benchmark::DoNotOptimize(qdd.data());
+    if (object) {
+      rs.q = qi;
+      lat.start();
+      cycle(ctrl, aws, rs, st, refs, cmd);
+      lat.stop();
+      active += cmd.telemetry.m;
+      sweeps += aws.vic.svd.sweeps();
+      in_layer += cmd.telemetry.in_layer;
+      benchmark::DoNotOptimize(cmd.qdd.data());
+    } else {
+      lat.start();
+      evaluate(vic, ws, qi, qd, st);
+      cart.compute(model, ws.risk.kinematics, qd, target, qdd_o);
+      command(vic, ws, qd, qdd_o, qdd);
+      lat.stop();
+      active += ws.telemetry.m;
+      sweeps += ws.svd.sweeps();
+      in_layer += ws.telemetry.in_layer;
+      benchmark::DoNotOptimize(qdd.data());
+    }
   }
   lat.report(state);
   state.counters["active"] = static_cast<double>(active) / static_cast<double>(state.iterations());
@@ -72,10 +99,13 @@ void Cycle(benchmark::State& state, const std::string& robot, bool moving) {
 }
 
 const bool registered = [] {
-  benchmark::RegisterBenchmark("BM_Cycle_UR5e_Human", Cycle, std::string("ur5e"), false);
-  benchmark::RegisterBenchmark("BM_Cycle_Panda_Human", Cycle, std::string("panda"), false);
-  benchmark::RegisterBenchmark("BM_Cycle_UR5e_Human_Moving", Cycle, std::string("ur5e"), true);
-  benchmark::RegisterBenchmark("BM_Cycle_Panda_Human_Moving", Cycle, std::string("panda"), true);
+  for (const bool object : {false, true}) {
+    const std::string name = object ? "BM_AvoidanceCycle_" : "BM_Cycle_";
+    benchmark::RegisterBenchmark((name + "UR5e_Human").c_str(), Cycle, std::string("ur5e"), false, object);
+    benchmark::RegisterBenchmark((name + "Panda_Human").c_str(), Cycle, std::string("panda"), false, object);
+    benchmark::RegisterBenchmark((name + "UR5e_Human_Moving").c_str(), Cycle, std::string("ur5e"), true, object);
+    benchmark::RegisterBenchmark((name + "Panda_Human_Moving").c_str(), Cycle, std::string("panda"), true, object);
+  }
   return true;
 }();
 

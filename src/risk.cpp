@@ -419,7 +419,7 @@ RiskStatus evaluateRisk(const RiskSpace& space, RiskWorkspace& ws, const Eigen::
       const double curvature = rho > 0 ? dv_t.squaredNorm() / std::max(rho, opt.min_core_distance) : 0.0;
       h_fixed_r = -(nrm.dot(ab - aa) + curvature) * inv_db;
       h_exact_r = h_fixed_r;
-      // Exact bias: the closest points slide along segment cores (docs/math.md §2.3).
+      // Exact bias: the closest points slide along segment cores (docs/math.md §3).
       if (opt.bias == RiskBias::Exact && pointOrSegment(A.kind) && pointOrSegment(B.kind) && rho > opt.min_core_distance) {
         const Vector3d U = A.kind == ShapeKind::Capsule ? Vector3d(A.b - A.a) : Vector3d::Zero();
         const Vector3d V = B.kind == ShapeKind::Capsule ? Vector3d(B.b - B.a) : Vector3d::Zero();

@@ -1,5 +1,6 @@
-// The README's C++ example is examples/01_quickstart.cpp, character for character (and that example is
-// built and run by the tests, against the build tree and against the installed package).
+// The README's C++ examples are examples/01_quickstart.cpp and examples/02_virtual_impedance.cpp,
+// character for character (and those examples are built and run by the tests; 01 also against the build
+// tree and against the installed package).
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -24,6 +25,14 @@ TEST(Readme, ExampleIsTheQuickstartExample) {
   const size_t end = readme.find("```", begin + open.size());
   ASSERT_NE(end, std::string::npos);
   EXPECT_EQ(readme.substr(begin + open.size(), end - begin - open.size()), example);
+  // The second block: the driver's control loop.
+  const std::string loop = slurp(RISKSPACE_SOURCE_DIR "/examples/02_virtual_impedance.cpp");
+  ASSERT_FALSE(loop.empty());
+  const size_t begin2 = readme.find(open, end + 3);
+  ASSERT_NE(begin2, std::string::npos) << "README has no second ```cpp block (the control loop)";
+  const size_t end2 = readme.find("```", begin2 + open.size());
+  ASSERT_NE(end2, std::string::npos);
+  EXPECT_EQ(readme.substr(begin2 + open.size(), end2 - begin2 - open.size()), loop);
 }
 
 TEST(Readme, StartsWithTheTwoSetUpCommands) {

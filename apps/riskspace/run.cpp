@@ -16,6 +16,7 @@
 
 #include "commands.hpp"
 #include "riskspace/errors.hpp"
+#include "riskspace/format.hpp"
 #include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
 
@@ -79,18 +80,13 @@ class ProgressBar : public RunWriter {
   bool show_;
 };
 
-std::string fmt(double v, const char* unit = "") {
-  if (!std::isfinite(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.4g%s", v, unit);
-  return buf;
-}
+std::string fmt(double v, const char* unit = "") { return formatSignificant(v, 4) + unit; }
 
 void printSummary(const SimulationSummary& s, const std::string& dir) {
   std::printf("%-28s %s\n", "scenario", s.scenario.c_str());
   std::printf("%-28s %s (%s plant, %s)\n", "robot", s.robot.c_str(), s.plant.c_str(), s.controller.c_str());
   std::printf("%-28s %s\n", "duration", fmt(s.duration_s, " s").c_str());
-  std::printf("%-28s %s (at t = %.3f s)\n", "min distance", fmt(s.min_distance_m, " m").c_str(), s.min_distance_time_s);
+  std::printf("%-28s %s (at t = %s s)\n", "min distance", fmt(s.min_distance_m, " m").c_str(), formatFixed(s.min_distance_time_s, 3).c_str());
   std::printf("%-28s %s\n", "min self distance", fmt(s.min_self_distance_m, " m").c_str());
   std::printf("%-28s %s\n", "min joint-limit margin", fmt(s.min_joint_limit_margin_rad, " rad").c_str());
   std::printf("%-28s %s\n", "max |r_+|", fmt(s.max_risk_norm).c_str());
@@ -104,7 +100,7 @@ void printSummary(const SimulationSummary& s, const std::string& dir) {
   std::printf("%-28s %ld non-finite, %ld saturated of %ld\n", "commands", s.nonfinite_commands, s.saturated_cycles, s.control_cycles);
   std::printf("%-28s median %s, p99 %s, max %s\n", "cycle time", fmt(s.cycle_time_us_median, " us").c_str(),
               fmt(s.cycle_time_us_p99, " us").c_str(), fmt(s.cycle_time_us_max, " us").c_str());
-  std::printf("%-28s %s simulated s per wall s (%.2f s wall)\n", "speed", fmt(s.realtime_factor).c_str(), s.wall_time_s);
+  std::printf("%-28s %s simulated s per wall s (%s s wall)\n", "speed", fmt(s.realtime_factor).c_str(), formatFixed(s.wall_time_s, 2).c_str());
   std::printf("results in %s/ (timeseries.csv, pairs.csv, summary.json, run.json, scenario.yaml)\n", dir.c_str());
 }
 

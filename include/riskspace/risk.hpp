@@ -1,4 +1,4 @@
-// The risk space (Lo, Cheng & Huang 2015, Section 2; docs/math.md §2): every possible collision is one
+// The risk space (Lo, Cheng & Huang 2015, Section 2; docs/math.md §3): every possible collision is one
 // pair, each pair one entry of the risk vector.
 //
 // Pairs (built once, in a fixed order, so pair k is the same physical pair in every cycle):

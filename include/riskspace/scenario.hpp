@@ -13,7 +13,7 @@
 namespace riskspace {
 
 /// key = value overrides applied before validation; the key is a dotted path ("controller.sigma_threshold",
-/// "environment.0.motion.appear_at"), the value YAML ("0.01", "[1, 2]", "vic").
+/// "environment.0.appear_at"), the value YAML ("0.01", "[1, 2]", "vic").
 using ScenarioOverrides = std::vector<std::pair<std::string, std::string>>;
 
 /// Loads a scenario file. Relative paths in it (robot files) are relative to the file's directory.
