@@ -473,8 +473,22 @@ SimulationSummary readSummary(const fs::path& p) {
   s.region_transitions = static_cast<int>(f.whole(r, "region_transitions"));
   s.time_in_buffer_s = f.num(r, "time_in_buffer_s");
   s.max_joint_acc_rad_s2 = f.num(r, "max_joint_acc_rad_s2");
-  s.collisions = f.whole(r, "collisions");
-  s.first_collision_s = f.num(r, "first_collision_s", -1.0);  // null: none
+  const JsonFile::Node win = f.member(r, "metrics");
+  s.metrics.from = f.num(win, "from_s");
+  s.metrics.to = f.num(win, "to_s", kInf);  // null: to the end
+  s.safety_violations = f.whole(r, "safety_violations");
+  auto safety = [&](const char* key, const char* worst, SafetyCount& out) {
+    const JsonFile::Node n = f.member(r, key);
+    out.events = f.whole(n, "events");
+    out.samples = f.whole(n, "samples");
+    out.time_s = f.num(n, "time_s");
+    out.first_s = f.num(n, "first_s", -1.0);  // null: never
+    out.worst = f.num(n, worst);
+  };
+  safety("environment_contact", "max_penetration_m", s.environment_contact);
+  safety("self_contact", "max_penetration_m", s.self_contact);
+  safety("joint_limit", "max_excess", s.joint_limit);
+  s.mujoco_contact_cycles = f.whole(r, "mujoco_contact_cycles");
   s.nonfinite_commands = f.whole(r, "nonfinite_commands");
   s.saturated_cycles = f.whole(r, "saturated_cycles");
   s.control_cycles = f.whole(r, "control_cycles");
@@ -723,8 +737,16 @@ std::string summaryJson(const SimulationSummary& s) {
   j["region_transitions"] = s.region_transitions;
   j["time_in_buffer_s"] = s.time_in_buffer_s;
   j["max_joint_acc_rad_s2"] = s.max_joint_acc_rad_s2;
-  j["collisions"] = s.collisions;
-  j["first_collision_s"] = s.first_collision_s >= 0 ? json(s.first_collision_s) : json(nullptr);
+  j["metrics"] = {{"from_s", s.metrics.from}, {"to_s", number(s.metrics.to)}};
+  j["safety_violations"] = s.safety_violations;
+  auto safety = [](const SafetyCount& c, const char* worst) {
+    return json{{"events", c.events}, {"samples", c.samples}, {"time_s", c.time_s},
+                {"first_s", c.first_s >= 0 ? json(c.first_s) : json(nullptr)}, {worst, c.worst}};
+  };
+  j["environment_contact"] = safety(s.environment_contact, "max_penetration_m");
+  j["self_contact"] = safety(s.self_contact, "max_penetration_m");
+  j["joint_limit"] = safety(s.joint_limit, "max_excess");
+  j["mujoco_contact_cycles"] = s.mujoco_contact_cycles;
   j["nonfinite_commands"] = s.nonfinite_commands;
   j["saturated_cycles"] = s.saturated_cycles;
   j["control_cycles"] = s.control_cycles;

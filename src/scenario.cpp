@@ -522,7 +522,7 @@ namespace {
 SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& source, const std::string& base_dir) {
   const YamlField root(source, doc, "");
   root.checkKeys({"name", "description", "robot", "base", "initial", "duration", "rates", "plant", "risk", "controller",
-                  "nominal", "environment", "output"});
+                  "nominal", "environment", "output", "metrics"});
   SimulationConfig c;
   c.source = source;
   c.name = root.has("name") ? root["name"].asString() : fs::path(source).stem().string();
@@ -576,6 +576,16 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
   c.nominal.joint_setpoint = c.q0;
   if (root.has("nominal")) nominal(root["nominal"], c);
   if (root.has("environment")) environment(root["environment"], c, base_dir);
+  if (root.has("metrics")) {
+    const YamlField mf = root["metrics"];
+    mf.checkKeys({"from", "to"});
+    if (mf.has("from")) c.metrics.from = nonNegative(mf["from"]);
+    if (mf.has("to")) c.metrics.to = positive(mf["to"]);
+    if (c.metrics.to < c.metrics.from)
+      mf["to"].failValue(mf["to"].node().Scalar(), "the window ends before it starts (from " + number(c.metrics.from) + " s)");
+    if (c.metrics.from > c.duration)
+      mf["from"].failValue(mf["from"].node().Scalar(), "the window starts after the run ends (duration " + number(c.duration) + " s)");
+  }
   if (root.has("output")) {
     const YamlField of = root["output"];
     of.checkKeys({"pairs"});

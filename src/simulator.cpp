@@ -40,6 +40,20 @@ void scriptScene(const SimulationConfig& c, double t, SceneState& st) {
   }
 }
 
+// One metric sample of a kind of safety violation.
+void trackSafety(SafetyCount& s, bool& in_violation, bool violating, double t, double dt, double depth) {
+  if (violating) {
+    if (!in_violation) {
+      ++s.events;
+      if (s.first_s < 0) s.first_s = t;
+    }
+    ++s.samples;
+    s.time_s += dt;
+    s.worst = std::max(s.worst, depth);
+  }
+  in_violation = violating;
+}
+
 }  // namespace
 
 AvoidanceConfig controllerConfig(const SimulationConfig& c) {
@@ -75,6 +89,12 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
   if (!(c.duration > 0) || !std::isfinite(c.duration)) throw InputError(src, 0, "duration", formatNumber(c.duration), "must be positive");
   if (!(c.rates.control > 0 && c.rates.command > 0 && c.rates.sensing > 0 && c.rates.log > 0))
     throw InputError(src, 0, "rates", "", "all rates must be positive");
+  if (!(c.metrics.from >= 0) || !(c.metrics.to >= c.metrics.from) || std::isnan(c.metrics.to))
+    throw InputError(src, 0, "metrics", formatNumber(c.metrics.from) + " to " + formatNumber(c.metrics.to),
+                     "the window must start at 0 s or later and not end before it starts");
+  if (c.metrics.from > c.duration)
+    throw InputError(src, 0, "metrics.from", formatNumber(c.metrics.from),
+                     "the window starts after the run ends (duration " + formatNumber(c.duration) + " s)");
 
   // The controller: everything a robot driver would run, built once.
   const AvoidanceController ctrl(model, c.scene, c.risk, controllerConfig(c));
@@ -127,6 +147,8 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
   sum.controller = avoidanceKindName(c.avoidance);
   sum.plant = plantKindName(c.plant);
   sum.duration_s = c.duration;
+  sum.metrics = c.metrics;
+  bool in_contact = false, in_self_contact = false, beyond_limit = false, contact_since_tick = false;
   sum.min_distance_m = sum.min_self_distance_m = sum.min_joint_limit_margin_rad = std::numeric_limits<double>::infinity();
   LatencyHistogram cycle_us;
   double track_sq = 0;
@@ -212,30 +234,32 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
       mj->step(tau);
       mj->getState(q_robot, qd_robot);
       last_contacts = mj->robotEnvironmentContacts();
-      if (last_contacts > 0) {
-        ++sum.collisions;
-        if (sum.first_collision_s < 0) sum.first_collision_s = t;
-      }
     }
-    sum.saturated_cycles += saturated ? 1 : 0;
+    const bool measuring = c.metrics.contains(t);
+    if (last_contacts > 0 && measuring) {
+      ++sum.mujoco_contact_cycles;
+      contact_since_tick = true;
+    }
     ++sum.control_cycles;
-    sum.max_joint_acc_rad_s2 = std::max(sum.max_joint_acc_rad_s2, cmd.qdd.cwiseAbs().maxCoeff());
-
-    // Regions at the control rate (Eq. 25).
     const Region region = tel.region;
-    const double in_region = k < steps ? dt : 0.0;
-    if (region == Region::Outside) sum.time_in_region_s.outside += in_region;
-    else if (region == Region::Protected) sum.time_in_region_s.protected_ += in_region;
-    else sum.time_in_region_s.boundary += in_region;
-    if (!first && region != last_region) ++sum.region_transitions;
-    last_region = region;
-    first = false;
-    sum.max_risk_norm = std::max(sum.max_risk_norm, tel.r_plus_norm);
+    if (measuring) {
+      sum.saturated_cycles += saturated ? 1 : 0;
+      sum.max_joint_acc_rad_s2 = std::max(sum.max_joint_acc_rad_s2, cmd.qdd.cwiseAbs().maxCoeff());
+      // Regions at the control rate (Eq. 25).
+      const double in_region = k < steps ? dt : 0.0;
+      if (region == Region::Outside) sum.time_in_region_s.outside += in_region;
+      else if (region == Region::Protected) sum.time_in_region_s.protected_ += in_region;
+      else sum.time_in_region_s.boundary += in_region;
+      if (!first && region != last_region) ++sum.region_transitions;
+      last_region = region;
+      first = false;
+      sum.max_risk_norm = std::max(sum.max_risk_norm, tel.r_plus_norm);
+    }
 
     // Truth at the command rate: the actual robot against the actual scene, every pair exactly.
     const bool metric_tick = k % command_every == 0;
     const bool log_tick = k % log_every == 0;
-    double min_env = std::numeric_limits<double>::infinity(), min_self = min_env, margin = min_env, track = 0;
+    double min_env = std::numeric_limits<double>::infinity(), min_self = min_env, margin = min_env, track = 0, excess = 0;
     bool in_buffer = false;
     if (metric_tick || log_tick) {
       forwardKinematics(model, kin_robot, q_robot);
@@ -261,8 +285,10 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
         if (p.kind == PairKind::Self)
           min_self = std::min(min_self, distance(robotWorldShape(space, kin_robot, p.body_a), robotWorldShape(space, kin_robot, p.body_b)).distance);
       for (int d = 0; d < n; ++d)
-        if (model.hasPositionLimits(d))
+        if (model.hasPositionLimits(d)) {
           margin = std::min({margin, model.upperLimits()[d] - q_robot[d], q_robot[d] - model.lowerLimits()[d]});
+          excess = std::max({excess, q_robot[d] - model.upperLimits()[d], model.lowerLimits()[d] - q_robot[d]});
+        }
       const Vector3d tool = task.toolPosition(kin_robot);
       Vector3d tool_ref = refs.cartesian.position;
       if (c.nominal.kind != NominalTask::Kind::CartesianImpedance) {
@@ -270,18 +296,19 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
         tool_ref = task.toolPosition(kin_ref);
       }
       track = (tool - tool_ref).norm();
-      if (metric_tick) {
+      if (metric_tick && measuring) {
         if (min_env < sum.min_distance_m) {
           sum.min_distance_m = min_env;
           sum.min_distance_time_s = t;
         }
         sum.min_self_distance_m = std::min(sum.min_self_distance_m, min_self);
         sum.min_joint_limit_margin_rad = std::min(sum.min_joint_limit_margin_rad, margin);
-        if (!mj && min_env < 0) {
-          ++sum.collisions;
-          if (sum.first_collision_s < 0) sum.first_collision_s = t;
-        }
-        if (in_buffer && k < steps) sum.time_in_buffer_s += static_cast<double>(command_every) * dt;
+        const double tick = static_cast<double>(command_every) * dt;
+        trackSafety(sum.environment_contact, in_contact, min_env < 0 || contact_since_tick, t, tick, std::max(0.0, -min_env));
+        trackSafety(sum.self_contact, in_self_contact, min_self < 0, t, tick, std::max(0.0, -min_self));
+        trackSafety(sum.joint_limit, beyond_limit, excess > 0, t, tick, excess);
+        contact_since_tick = false;
+        if (in_buffer && k < steps) sum.time_in_buffer_s += tick;
         track_sq += track * track;
         ++track_n;
         sum.tracking_error_max_m = std::max(sum.tracking_error_max_m, track);
@@ -331,6 +358,7 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
     if (obs && k % progress_every == 0) obs->onProgress(t, c.duration);
   }
   for (const HumanSnapshot& h : human_sensed) sum.human_frames_used += h.arrived;
+  sum.safety_violations = sum.environment_contact.events + sum.self_contact.events + sum.joint_limit.events;
   sum.tracking_error_rms_m = track_n ? std::sqrt(track_sq / static_cast<double>(track_n)) : 0.0;
   sum.cycle_time_us_max = cycle_us.max();
   sum.cycle_time_us_p99 = cycle_us.quantile(0.99);

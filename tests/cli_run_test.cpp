@@ -64,8 +64,8 @@ TEST_F(RunCommand, SummaryHasTheDocumentedKeysAndConsistentValues) {
   ASSERT_EQ(result_->status, 0) << result_->out;
   const auto s = readJson(folder() / "summary.json");
   for (const char* k : {"min_distance_m", "min_self_distance_m", "min_joint_limit_margin_rad", "max_risk_norm", "tracking_error_rms_m",
-                        "tracking_error_max_m", "time_in_region_s", "region_transitions", "max_joint_acc_rad_s2", "collisions",
-                        "nonfinite_commands", "cycle_time_us", "controller", "robot", "scenario", "duration_s", "saturated_cycles"})
+                        "tracking_error_max_m", "time_in_region_s", "region_transitions", "max_joint_acc_rad_s2", "safety_violations",
+                        "environment_contact", "self_contact", "joint_limit", "metrics", "nonfinite_commands", "cycle_time_us", "controller", "robot", "scenario", "duration_s", "saturated_cycles"})
     EXPECT_TRUE(s.contains(k)) << k;
   EXPECT_EQ(s["scenario"], "experiment1");
   EXPECT_EQ(s["controller"], "vic");
@@ -79,8 +79,16 @@ TEST_F(RunCommand, SummaryHasTheDocumentedKeysAndConsistentValues) {
   const auto& ct = s["cycle_time_us"];
   EXPECT_LE(ct["median"].get<double>(), ct["p99"].get<double>());
   EXPECT_LE(ct["p99"].get<double>(), ct["max"].get<double>());
-  EXPECT_EQ(s["collisions"], 0);
+  EXPECT_EQ(s["safety_violations"], 0);
+  for (const char* kind : {"environment_contact", "self_contact", "joint_limit"}) {
+    EXPECT_EQ(s[kind]["events"], 0) << kind;
+    EXPECT_TRUE(s[kind]["first_s"].is_null()) << kind;
+  }
+  EXPECT_EQ(s["metrics"]["from_s"], 0.0);
+  EXPECT_TRUE(s["metrics"]["to_s"].is_null());  // to the end
   EXPECT_EQ(s["nonfinite_commands"], 0);
+  // The summary the program prints starts with the safety verdict.
+  EXPECT_EQ(result_->out.rfind("safety: no violations", 0), 0u) << result_->out;
 }
 
 TEST_F(RunCommand, TimeSeriesHasTheDocumentedColumnsAndAgreesWithTheSummary) {
@@ -180,7 +188,8 @@ TEST(CliSweep, GridOfRunsAndItsTable) {
   const Csv t = readCsv(dir.path() / "grid" / "sweep.csv");
   ASSERT_EQ(t.rows.size(), 4u);  // 1 × 2 × 2
   for (const char* c : {"run", "duration", "controller.type", "risk.cartesian_buffer", "min_distance_m", "tracking_error_rms_m",
-                        "collisions", "error"})
+                        "safety_violations", "environment_contacts", "self_contacts", "joint_limit_violations",
+                        "min_self_distance_m", "min_joint_limit_margin_rad", "max_joint_acc_rad_s2", "error"})
     EXPECT_GE(t.col(c), 0) << c;
   std::map<std::pair<std::string, std::string>, double> rms;  // tracking error by grid point
   for (size_t i = 0; i < t.rows.size(); ++i) {
@@ -190,8 +199,12 @@ TEST(CliSweep, GridOfRunsAndItsTable) {
     // The table is the runs' summaries (at full precision).
     EXPECT_EQ(t.num(i, "min_distance_m"), s["min_distance_m"].get<double>()) << name;
     EXPECT_EQ(t.num(i, "tracking_error_rms_m"), s["tracking_error_rms_m"].get<double>()) << name;
-    for (const char* count : {"collisions", "saturated_cycles", "stale_cycles", "nonfinite_commands", "region_transitions"})
+    for (const char* count : {"safety_violations", "saturated_cycles", "stale_cycles", "nonfinite_commands", "region_transitions"})
       EXPECT_EQ(t.num(i, count), s[count].get<double>()) << name << " " << count;
+    EXPECT_EQ(t.num(i, "environment_contacts"), s["environment_contact"]["events"].get<double>()) << name;
+    EXPECT_EQ(t.num(i, "self_contacts"), s["self_contact"]["events"].get<double>()) << name;
+    EXPECT_EQ(t.num(i, "joint_limit_violations"), s["joint_limit"]["events"].get<double>()) << name;
+    EXPECT_EQ(t.num(i, "max_joint_acc_rad_s2"), s["max_joint_acc_rad_s2"].get<double>()) << name;
     EXPECT_EQ(t.rows[i][static_cast<size_t>(t.col("controller.type"))], s["controller"].get<std::string>() == "vic" ? "vic" : "transpose_jacobian");
     EXPECT_TRUE(t.rows[i][static_cast<size_t>(t.col("error"))].empty());
     // Each run folder holds the scenario with its own grid point applied.

@@ -565,7 +565,7 @@ TEST(HumanSimulation, TheTrackMovesTheScenesAndTheControllerAvoids) {
   std::printf("min distance: no avoidance %.4f m, vic %.4f m\n", s_none.min_distance_m, s_vic.min_distance_m);
   EXPECT_NEAR(s_none.min_distance_m, 0.2 - 0.03 - 0.08, 1e-3);  // the static arm, the upper arm's radius
   EXPECT_GT(s_vic.min_distance_m, s_none.min_distance_m + 0.01);
-  EXPECT_EQ(s_vic.collisions, 0);
+  EXPECT_EQ(s_vic.environment_contact.events, 0);
   EXPECT_EQ(s_vic.stale_cycles, 0);
 }
 
@@ -792,8 +792,8 @@ TEST(HumanRealRecordings, ScenariosRunWithoutCollision) {
     std::printf("%-26s min distance %.4f m at %.3f s, time in buffer %.3f s, tracking error rms %.4f m max %.4f m, collisions %ld, "
                 "stale cycles %ld, frames %ld\n",
                 file, s.min_distance_m, s.min_distance_time_s, s.time_in_buffer_s, s.tracking_error_rms_m, s.tracking_error_max_m,
-                s.collisions, s.stale_cycles, s.human_frames_used);
-    EXPECT_EQ(s.collisions, 0) << file;
+                s.environment_contact.events, s.stale_cycles, s.human_frames_used);
+    EXPECT_EQ(s.environment_contact.events, 0) << file;
     EXPECT_GT(s.min_distance_m, 0.0) << file;
     EXPECT_LT(s.min_distance_m, 0.25) << file << ": the person should come within the buffer";
     EXPECT_GT(s.time_in_buffer_s, 0.0) << file;

@@ -247,9 +247,18 @@ TEST_F(WrittenRun, TheSummaryAndTheRunDescriptionReadBack) {
   EXPECT_GT(a.region_transitions, 0);
   EXPECT_EQ(a.time_in_buffer_s, b.time_in_buffer_s);
   EXPECT_EQ(a.max_joint_acc_rad_s2, b.max_joint_acc_rad_s2);
-  EXPECT_EQ(a.collisions, b.collisions);
-  EXPECT_EQ(b.first_collision_s, -1);  // none: written as null
-  EXPECT_EQ(a.first_collision_s, -1);
+  EXPECT_EQ(a.safety_violations, b.safety_violations);
+  for (const auto& [x, y] : {std::pair{&a.environment_contact, &b.environment_contact}, std::pair{&a.self_contact, &b.self_contact},
+                             std::pair{&a.joint_limit, &b.joint_limit}}) {
+    EXPECT_EQ(x->events, y->events);
+    EXPECT_EQ(x->samples, y->samples);
+    EXPECT_EQ(x->time_s, y->time_s);
+    EXPECT_EQ(x->worst, y->worst);
+    EXPECT_EQ(y->first_s, -1);  // none: written as null
+    EXPECT_EQ(x->first_s, -1);
+  }
+  EXPECT_EQ(a.metrics.from, b.metrics.from);
+  EXPECT_EQ(b.metrics.to, a.metrics.to);  // inf: written as null
   EXPECT_EQ(a.nonfinite_commands, b.nonfinite_commands);
   EXPECT_EQ(a.saturated_cycles, b.saturated_cycles);
   EXPECT_EQ(a.control_cycles, 2001);
@@ -459,10 +468,10 @@ TEST_F(WrittenRun, ADamagedFileIsAnInputErrorNamingTheFileTheLineAndTheColumn) {
        "row", "1 fields", "truncated"},
       {"a key left out", "summary.json",
        [](std::vector<std::string>& ls) {
-         ls.erase(ls.begin() + static_cast<long>(lineWith(ls, "\"collisions\"")));
+         ls.erase(ls.begin() + static_cast<long>(lineWith(ls, "\"safety_violations\"")));
          return 1;  // the object that lacks it
        },
-       "collisions", "", "missing key"},
+       "safety_violations", "", "missing key"},
       {"a word for a number", "summary.json",
        [](std::vector<std::string>& ls) {
          const size_t i = lineWith(ls, "\"max_risk_norm\"");

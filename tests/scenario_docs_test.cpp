@@ -438,21 +438,12 @@ TEST(ScenarioDocs, EverySweepColumnIsDocumented) {
   const std::string code = slurp(kSource + "/apps/riskspace/run.cpp");
   ASSERT_FALSE(code.empty()) << "cannot read apps/riskspace/run.cpp (the sweep)";
   ASSERT_NE(code.find("csv << \"run\";"), std::string::npos) << "sweep.csv's first column is no longer `run`";
-  const size_t begin = code.find("csv << \",min_distance_m");
-  ASSERT_NE(begin, std::string::npos) << "sweep.csv's header not found in apps/riskspace/run.cpp";
-  const size_t end = code.find(';', begin);
-  const std::string stmt = code.substr(begin, end - begin);
-  std::string header;
-  static const std::regex literal("\"([^\"]*)\"");
-  for (std::sregex_iterator it(stmt.begin(), stmt.end(), literal), e; it != e; ++it) header += (*it)[1];
-  std::vector<std::string> cols{"run", "<key>"};
-  std::stringstream ss(header);
-  std::string c;
-  while (std::getline(ss, c, ',')) {
-    c = trim(c);
-    if (c.size() >= 2 && c.compare(c.size() - 2, 2, "\\n") == 0) c.resize(c.size() - 2);
-    if (!c.empty()) cols.push_back(c);
-  }
+  // The columns are a table of {"name", [](const SimulationSummary& r) {...}} entries, then `error`.
+  ASSERT_NE(code.find("csv << \",error\\n\";"), std::string::npos) << "sweep.csv's last column is no longer `error`";
+  std::vector<std::string> cols{"run", "<key>", "error"};
+  static const std::regex entry("\\{\"([a-z_0-9]+)\", \\[\\]\\(const SimulationSummary& r\\)");
+  for (std::sregex_iterator it(code.begin(), code.end(), entry), e; it != e; ++it) cols.push_back((*it)[1]);
+  const std::string header = "(the column table)";
   ASSERT_GE(cols.size(), 14u) << "sweep.csv header parsed as: " << header;
   for (const auto& col : cols) expectDocumented(col, "sweep.csv column");
 }

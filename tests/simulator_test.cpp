@@ -96,7 +96,7 @@ TEST(Simulator, JointImpedanceIsCriticallyDampedAndIntegratedBySemiImplicitEuler
     EXPECT_EQ(s.control_cycles, std::lround(c.duration / dt) + 1);
     EXPECT_EQ(s.saturated_cycles, 0);
     EXPECT_EQ(s.nonfinite_commands, 0);
-    EXPECT_EQ(s.collisions, 0);
+    EXPECT_EQ(s.safety_violations, 0);
     // The same recurrence, step by step.
     const long log_every = every(c.rates.control, c.rates.log);
     VectorXd q = q0, qd = VectorXd::Zero(3);
@@ -361,15 +361,19 @@ SimulationConfig swingIntoABall(AvoidanceKind avoidance) {
   return c;
 }
 
-TEST(Simulator, CollisionsAreTheCommandRateSamplesWithNegativeDistance) {
+TEST(Simulator, ContactsAreTheCommandRateSamplesWithNegativeDistance) {
   SimulationConfig c = swingIntoABall(AvoidanceKind::None);
   ASSERT_EQ(c.rates.log, c.rates.command);  // then every metric instant is logged
   Recorder rec;
   const SimulationSummary s = simulate(c, &rec);
-  long negative = 0;
+  long negative = 0, episodes = 0;
   double first = -1, min_d = kInf, min_t = -1;
+  bool was = false;
   for (const Sample& smp : rec.samples) {
-    if (smp.min_distance < 0) {
+    const bool in = smp.min_distance < 0;
+    episodes += in && !was;
+    was = in;
+    if (in) {
       ++negative;
       if (first < 0) first = smp.t;
     }
@@ -378,11 +382,16 @@ TEST(Simulator, CollisionsAreTheCommandRateSamplesWithNegativeDistance) {
       min_t = smp.t;
     }
   }
-  std::printf("[ collide  ] none: %ld collision samples from %.3f s, min distance %.4f m at %.3f s\n", s.collisions,
-              s.first_collision_s, s.min_distance_m, s.min_distance_time_s);
-  EXPECT_GT(s.collisions, 10);
-  EXPECT_EQ(s.collisions, negative);
-  EXPECT_DOUBLE_EQ(s.first_collision_s, first);
+  const SafetyCount& e = s.environment_contact;
+  std::printf("[ collide  ] none: %ld contact(s), %ld samples (%.3f s) from %.3f s, %.4f m deep; min distance %.4f m at %.3f s\n",
+              e.events, e.samples, e.time_s, e.first_s, e.worst, s.min_distance_m, s.min_distance_time_s);
+  EXPECT_GT(e.samples, 10);
+  EXPECT_EQ(e.samples, negative);
+  EXPECT_EQ(e.events, episodes);
+  EXPECT_EQ(s.safety_violations, e.events + s.self_contact.events + s.joint_limit.events);
+  EXPECT_NEAR(e.time_s, static_cast<double>(negative) / c.rates.command, 1e-9);
+  EXPECT_DOUBLE_EQ(e.first_s, first);
+  EXPECT_DOUBLE_EQ(e.worst, -min_d);
   EXPECT_EQ(s.min_distance_m, min_d);
   EXPECT_DOUBLE_EQ(s.min_distance_time_s, min_t);
   EXPECT_LT(s.min_distance_m, -0.03);  // well into the ball
@@ -399,11 +408,12 @@ TEST(Simulator, AStaticBodyAgainstTheBaseIsNotACollision) {
                            "environment:\n  - name: table\n    shape: {type: box, size: [1.0, 1.0, 0.1]}\n"
                            "    pose: {xyz: [0, 0, -0.05]}\n";
   const SimulationSummary still = simulate(loadScenarioString(yaml, "table.yaml", "."));
-  EXPECT_EQ(still.collisions, 0);
+  EXPECT_EQ(still.environment_contact.events, 0);
+  EXPECT_EQ(still.safety_violations, 0);
   EXPECT_NEAR(still.min_distance_m, 0.1625 - 0.068, 1e-9);  // the shoulder housing, the lowest moving body
   const std::string moving = yaml + "    motion: {type: path, waypoints: [[0, 0, -0.05], [0, 0, -0.06]], times: [0, 1]}\n";
   const SimulationSummary shifting = simulate(loadScenarioString(moving, "table.yaml", "."));
-  EXPECT_GT(shifting.collisions, 0);
+  EXPECT_GT(shifting.environment_contact.events, 0);
   EXPECT_LT(shifting.min_distance_m, -0.02);
 }
 
@@ -416,8 +426,9 @@ TEST(Simulator, TheVirtualImpedanceAvoidsTheBallAndTheRegionTimesAddUp) {
   std::printf("[ vic      ] min distance %.4f m; S_O %.4f + S_P %.4f + S_B %.4f = %.6f s of %.1f; %d transitions\n",
               s.min_distance_m, r.outside, r.protected_, r.boundary, r.outside + r.protected_ + r.boundary, c.duration,
               s.region_transitions);
-  EXPECT_EQ(s.collisions, 0);
-  EXPECT_EQ(s.first_collision_s, -1);
+  EXPECT_EQ(s.environment_contact.events, 0);
+  EXPECT_EQ(s.environment_contact.first_s, -1);
+  EXPECT_EQ(s.safety_violations, 0);
   EXPECT_GT(s.min_distance_m, 0.0);
   // It entered the buffer (the avoidance acted) and was held there, far from the ball: the risk dynamics
   // keep r near zero, and the nominal task only acts in the null space of the risk Jacobian.
@@ -471,11 +482,11 @@ TEST(Simulator, ANonFiniteBodyIsCountedAndTheCommandsStayFinite) {
     // minus the radii, and report collisions that never happened).
     std::printf("[ nan body ] %s: %ld non-finite cycles (expected 300), %d non-finite logged values; truth: %ld collisions, "
                 "min distance %.3f m\n",
-                avoidanceKindName(avoidance), sum.nonfinite_commands, nonfinite, sum.collisions, sum.min_distance_m);
+                avoidanceKindName(avoidance), sum.nonfinite_commands, nonfinite, sum.environment_contact.events, sum.min_distance_m);
     EXPECT_EQ(nonfinite, 0);
     EXPECT_EQ(wrong_status, 0);
     EXPECT_EQ(sum.nonfinite_commands, 300);
-    EXPECT_EQ(sum.collisions, 0);
+    EXPECT_EQ(sum.environment_contact.events, 0);
     EXPECT_GT(sum.min_distance_m, 0.0);
     EXPECT_TRUE(rec.samples.back().q.allFinite());
     // The braking command while blind: q̈ = −B q̇ opposes the motion (B = 10 by default).
@@ -560,8 +571,8 @@ TEST(Simulator, TwoRunsAreBitIdentical) {
   EXPECT_EQ(x.region_transitions, y.region_transitions);
   EXPECT_EQ(x.time_in_buffer_s, y.time_in_buffer_s);
   EXPECT_EQ(x.max_joint_acc_rad_s2, y.max_joint_acc_rad_s2);
-  EXPECT_EQ(x.collisions, y.collisions);
-  EXPECT_EQ(x.first_collision_s, y.first_collision_s);
+  EXPECT_EQ(x.environment_contact.events, y.environment_contact.events);
+  EXPECT_EQ(x.environment_contact.first_s, y.environment_contact.first_s);
   EXPECT_EQ(x.nonfinite_commands, y.nonfinite_commands);
   EXPECT_EQ(x.saturated_cycles, y.saturated_cycles);
   EXPECT_EQ(x.control_cycles, y.control_cycles);

@@ -3,7 +3,16 @@
 
 #include <CLI/CLI.hpp>
 
+#include <stdexcept>
+#include <string>
+
 namespace riskspace::cli {
+
+/// A run that completed with safety violations under --strict: exit status 4.
+class SafetyFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// `riskspace info ROBOT [--q v1,...,vn] [--json]`
 void addInfoCommand(CLI::App& app);

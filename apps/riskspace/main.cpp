@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const riskspace::cli::SafetyFailure& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 4;
   } catch (const riskspace::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

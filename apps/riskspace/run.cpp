@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -82,7 +83,30 @@ class ProgressBar : public RunWriter {
 
 std::string fmt(double v, const char* unit = "") { return formatSignificant(v, 4) + unit; }
 
+// One kind of safety violation, in words: "none", or "2 (first at 3.100 s, 0.045 s in all, 12 mm deep)".
+std::string safetyText(const SafetyCount& c, bool length) {
+  if (c.events == 0) return "none";
+  const std::string worst = length ? formatFixed(1000.0 * c.worst, 1) + " mm deep" : formatSignificant(c.worst, 3) + " rad beyond";
+  return std::to_string(c.events) + " (first at " + formatFixed(c.first_s, 3) + " s, " + formatFixed(c.time_s, 3) +
+         " s in all, " + worst + ")";
+}
+
+std::string windowText(const MetricsWindow& w, double duration) {
+  return formatSignificant(w.from, 4) + " to " + formatSignificant(std::min(w.to, duration), 4) + " s";
+}
+
 void printSummary(const SimulationSummary& s, const std::string& dir) {
+  // Safety first, where no one can miss it.
+  if (s.safety_violations > 0) {
+    std::printf("!! SAFETY: %ld VIOLATION%s (measured %s) !!\n", s.safety_violations, s.safety_violations == 1 ? "" : "S",
+                windowText(s.metrics, s.duration_s).c_str());
+  } else {
+    std::printf("safety: no violations (robot-environment contact, self contact, joint limits; measured %s)\n",
+                windowText(s.metrics, s.duration_s).c_str());
+  }
+  std::printf("%-28s %s\n", "robot-environment contact", safetyText(s.environment_contact, true).c_str());
+  std::printf("%-28s %s\n", "self contact", safetyText(s.self_contact, true).c_str());
+  std::printf("%-28s %s\n", "joint-limit violations", safetyText(s.joint_limit, false).c_str());
   std::printf("%-28s %s\n", "scenario", s.scenario.c_str());
   std::printf("%-28s %s (%s plant, %s)\n", "robot", s.robot.c_str(), s.plant.c_str(), s.controller.c_str());
   std::printf("%-28s %s\n", "duration", fmt(s.duration_s, " s").c_str());
@@ -95,19 +119,20 @@ void printSummary(const SimulationSummary& s, const std::string& dir) {
               fmt(s.time_in_region_s.boundary, " s").c_str(), fmt(s.time_in_region_s.outside, " s").c_str(), s.region_transitions);
   std::printf("%-28s %s\n", "time inside the buffer", fmt(s.time_in_buffer_s, " s").c_str());
   std::printf("%-28s %s\n", "max joint acceleration", fmt(s.max_joint_acc_rad_s2, " rad/s^2").c_str());
-  std::printf("%-28s %ld%s\n", "collisions", s.collisions,
-              s.first_collision_s >= 0 ? (" (first at " + fmt(s.first_collision_s, " s") + ")").c_str() : "");
   std::printf("%-28s %ld non-finite, %ld saturated of %ld\n", "commands", s.nonfinite_commands, s.saturated_cycles, s.control_cycles);
   std::printf("%-28s median %s, p99 %s, max %s\n", "cycle time", fmt(s.cycle_time_us_median, " us").c_str(),
               fmt(s.cycle_time_us_p99, " us").c_str(), fmt(s.cycle_time_us_max, " us").c_str());
   std::printf("%-28s %s simulated s per wall s (%s s wall)\n", "speed", fmt(s.realtime_factor).c_str(), formatFixed(s.wall_time_s, 2).c_str());
   std::printf("results in %s/ (timeseries.csv, pairs.csv, summary.json, run.json, scenario.yaml)\n", dir.c_str());
+  if (s.safety_violations > 0)
+    std::fprintf(stderr, "riskspace: %ld safety violation%s in this run (see the summary); with --strict this is an error (exit 4)\n",
+                 s.safety_violations, s.safety_violations == 1 ? "" : "s");
 }
 
 struct RunOptions {
   std::string scenario, out;
   std::vector<std::string> sets;
-  bool quiet = false;
+  bool quiet = false, strict = false;
 };
 
 void runOne(const RunOptions& o) {
@@ -118,6 +143,11 @@ void runOne(const RunOptions& o) {
   ProgressBar writer(o.out, text, !o.quiet && isatty(STDERR_FILENO));
   const SimulationSummary s = simulate(config, &writer);
   if (!o.quiet) printSummary(s, o.out);
+  if (o.strict && s.safety_violations > 0)
+    throw SafetyFailure(std::to_string(s.safety_violations) + " safety violation" + (s.safety_violations == 1 ? "" : "s") +
+                        " (robot-environment contact " + std::to_string(s.environment_contact.events) + ", self contact " +
+                        std::to_string(s.self_contact.events) + ", joint limits " + std::to_string(s.joint_limit.events) +
+                        "); the run folder is complete: " + o.out);
 }
 
 // A CSV field's text inside double quotes: quotes doubled.
@@ -179,39 +209,68 @@ void runSweep(const SweepOptions& o) {
   std::vector<std::thread> pool;
   for (int j = 0; j < std::min<int>(jobs, static_cast<int>(grid.size())); ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  // The grid's table.
+  // The grid's table: one column per summary value (docs/scenarios.md), the same list for the file and the
+  // empty cells of a run that failed.
+  struct Column {
+    const char* name;
+    std::function<double(const SimulationSummary&)> value;
+  };
+  const std::vector<Column> columns = {
+      {"safety_violations", [](const SimulationSummary& r) { return static_cast<double>(r.safety_violations); }},
+      {"environment_contacts", [](const SimulationSummary& r) { return static_cast<double>(r.environment_contact.events); }},
+      {"environment_contact_time_s", [](const SimulationSummary& r) { return r.environment_contact.time_s; }},
+      {"max_penetration_m", [](const SimulationSummary& r) { return r.environment_contact.worst; }},
+      {"self_contacts", [](const SimulationSummary& r) { return static_cast<double>(r.self_contact.events); }},
+      {"self_contact_time_s", [](const SimulationSummary& r) { return r.self_contact.time_s; }},
+      {"max_self_penetration_m", [](const SimulationSummary& r) { return r.self_contact.worst; }},
+      {"joint_limit_violations", [](const SimulationSummary& r) { return static_cast<double>(r.joint_limit.events); }},
+      {"joint_limit_time_s", [](const SimulationSummary& r) { return r.joint_limit.time_s; }},
+      {"max_joint_limit_excess", [](const SimulationSummary& r) { return r.joint_limit.worst; }},
+      {"min_distance_m", [](const SimulationSummary& r) { return r.min_distance_m; }},
+      {"min_self_distance_m", [](const SimulationSummary& r) { return r.min_self_distance_m; }},
+      {"min_joint_limit_margin_rad", [](const SimulationSummary& r) { return r.min_joint_limit_margin_rad; }},
+      {"max_risk_norm", [](const SimulationSummary& r) { return r.max_risk_norm; }},
+      {"tracking_error_rms_m", [](const SimulationSummary& r) { return r.tracking_error_rms_m; }},
+      {"tracking_error_max_m", [](const SimulationSummary& r) { return r.tracking_error_max_m; }},
+      {"time_S_P_s", [](const SimulationSummary& r) { return r.time_in_region_s.protected_; }},
+      {"time_S_B_s", [](const SimulationSummary& r) { return r.time_in_region_s.boundary; }},
+      {"time_S_O_s", [](const SimulationSummary& r) { return r.time_in_region_s.outside; }},
+      {"region_transitions", [](const SimulationSummary& r) { return static_cast<double>(r.region_transitions); }},
+      {"max_joint_acc_rad_s2", [](const SimulationSummary& r) { return r.max_joint_acc_rad_s2; }},
+      {"saturated_cycles", [](const SimulationSummary& r) { return static_cast<double>(r.saturated_cycles); }},
+      {"stale_cycles", [](const SimulationSummary& r) { return static_cast<double>(r.stale_cycles); }},
+      {"nonfinite_commands", [](const SimulationSummary& r) { return static_cast<double>(r.nonfinite_commands); }},
+      {"cycle_time_us_median", [](const SimulationSummary& r) { return r.cycle_time_us_median; }},
+  };
   std::ofstream csv(o.out + "/sweep.csv");
   csv.precision(17);
   csv << "run";
   for (const auto& [k, v] : axes) csv << ',' << k;
-  csv << ",min_distance_m,min_self_distance_m,max_risk_norm,tracking_error_rms_m,tracking_error_max_m,time_S_P_s,time_S_B_s,"
-         "time_S_O_s,region_transitions,collisions,saturated_cycles,stale_cycles,nonfinite_commands,cycle_time_us_median,error\n";
+  for (const Column& c : columns) csv << ',' << c.name;
+  csv << ",error\n";
   std::printf("%-8s", "run");
   for (const auto& [k, v] : axes) std::printf(" %-22s", k.c_str());
-  std::printf(" %12s %10s %10s %8s\n", "min dist [m]", "max |r+|", "track rms", "collide");
+  std::printf(" %7s %12s %12s %12s %10s %12s\n", "safety", "min dist [m]", "min self [m]", "margin [rad]", "track rms", "peak q''");
   for (size_t i = 0; i < grid.size(); ++i) {
     const auto& r = results[i];
     char name[32];
     std::snprintf(name, sizeof name, "run_%03zu", i);
     csv << name;
     for (const auto& [k, v] : grid[i]) csv << ',' << '"' << v << '"';
+    std::printf("%-8s", name);
+    for (const auto& [k, v] : grid[i]) std::printf(" %-22s", v.c_str());
     if (!errors[i].empty()) {  // no numbers for a run that failed: empty cells, not zeros
-      csv << ",,,,,,,,,,,,,,,\"" << csvEscaped(errors[i]) << "\"\n";
-      std::printf("%-8s", name);
-      for (const auto& [k, v] : grid[i]) std::printf(" %-22s", v.c_str());
+      for (size_t c = 0; c < columns.size(); ++c) csv << ',';
+      csv << ",\"" << csvEscaped(errors[i]) << "\"\n";
       std::printf(" error: %s\n", errors[i].c_str());
       continue;
     }
-    csv << ',' << r.min_distance_m << ',' << r.min_self_distance_m << ',' << r.max_risk_norm << ',' << r.tracking_error_rms_m << ','
-        << r.tracking_error_max_m << ',' << r.time_in_region_s.protected_ << ',' << r.time_in_region_s.boundary << ','
-        << r.time_in_region_s.outside << ',' << r.region_transitions << ',' << r.collisions << ',' << r.saturated_cycles << ','
-        << r.stale_cycles << ',' << r.nonfinite_commands << ',' << r.cycle_time_us_median << ",\"\"\n";
-    std::printf("%-8s", name);
-    for (const auto& [k, v] : grid[i]) std::printf(" %-22s", v.c_str());
-    if (errors[i].empty())
-      std::printf(" %12.4f %10.4f %10.4f %8ld\n", r.min_distance_m, r.max_risk_norm, r.tracking_error_rms_m, r.collisions);
-    else
-      std::printf(" error: %s\n", errors[i].c_str());
+    for (const Column& c : columns) csv << ',' << c.value(r);
+    csv << ",\"\"\n";
+    std::printf(" %7s %12s %12s %12s %10s %12s\n", r.safety_violations ? ("!! " + std::to_string(r.safety_violations)).c_str() : "0",
+                formatFixed(r.min_distance_m, 4).c_str(), formatFixed(r.min_self_distance_m, 4).c_str(),
+                formatFixed(r.min_joint_limit_margin_rad, 4).c_str(), formatFixed(r.tracking_error_rms_m, 4).c_str(),
+                formatSignificant(r.max_joint_acc_rad_s2, 4).c_str());
   }
   std::printf("sweep of %zu runs in %s/ (sweep.csv, run_*/)\n", grid.size(), o.out.c_str());
   for (const auto& e : errors)
@@ -227,6 +286,7 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("-o,--output", o->out, "run folder to write")->required();
   cmd->add_option("--set", o->sets, "override a scenario value: key=value (dotted keys, e.g. controller.sigma_threshold=0.001)");
   cmd->add_flag("-q,--quiet", o->quiet, "no progress bar and no summary table");
+  cmd->add_flag("--strict", o->strict, "exit with status 4 when the run has a safety violation (contact, self contact, joint limit)");
   cmd->callback([o] { runOne(*o); });
 }
 

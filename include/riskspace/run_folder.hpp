@@ -123,7 +123,7 @@ class TimeSeries {
 struct RunFolder {
   std::string dir;
   RunInfo run;                  ///< run.json
-  SimulationSummary summary;    ///< summary.json (a `null` distance or margin reads as inf, `null` first_collision_s as -1, other `null`s as NaN)
+  SimulationSummary summary;    ///< summary.json (a `null` distance or margin reads as inf, `null` first_s of a safety count as -1, a `null` metrics.to_s as inf, other `null`s as NaN)
   std::string scenario_yaml;    ///< scenario.yaml, as written
   TimeSeries series;            ///< timeseries.csv
   /// pairs.csv, row by row; none when the run did not record pairs (`output.pairs: false`).

@@ -65,6 +65,13 @@ struct NominalTask : NominalTaskParams {
   std::optional<Trajectory> cartesian_path;  ///< tool position over time (world); else hold the initial one
 };
 
+/// The part of a run the summary's metrics measure (e.g. after a set-up transient): [from, to] in seconds.
+struct MetricsWindow {
+  double from = 0.0;
+  double to = std::numeric_limits<double>::infinity();
+  bool contains(double t) const noexcept { return t >= from && t <= to; }
+};
+
 struct SimulationConfig {
   std::string name;
   std::string source;  ///< scenario file, for the summary
@@ -90,6 +97,7 @@ struct SimulationConfig {
   double velocity_gain = 50.0; ///< [1/s]: the velocity-level baseline's q̇ command becomes q̈ = K (q̇_VL − q̇) on the MuJoCo plant
   bool saturate = true;
   bool record_pairs = true;   ///< keep the active pairs' witness points per logged sample
+  MetricsWindow metrics;      ///< the part of the run the summary measures
 };
 
 /// One logged sample (at the log rate).
@@ -121,9 +129,19 @@ struct RegionTimes {
   double outside = 0, protected_ = 0, boundary = 0;
 };
 
+/// One kind of safety violation over a run.
+struct SafetyCount {
+  long events = 0;        ///< episodes: times the robot went from safe into violation
+  long samples = 0;       ///< command-rate samples in violation
+  double time_s = 0;      ///< time in violation (samples × the command period)
+  double first_s = -1;    ///< when the first episode began (-1: never)
+  double worst = 0;       ///< deepest penetration [m] (contacts), or largest excess [rad, m] (joint limits)
+};
+
 struct SimulationSummary {
   std::string scenario, robot, controller, plant;
   double duration_s = 0;
+  MetricsWindow metrics;  ///< what the metrics below measure (the cycle counts and times are the whole run)
   double min_distance_m = 0, min_distance_time_s = 0, min_self_distance_m = 0, min_joint_limit_margin_rad = 0;
   double max_risk_norm = 0;
   double tracking_error_rms_m = 0, tracking_error_max_m = 0;
@@ -131,8 +149,12 @@ struct SimulationSummary {
   int region_transitions = 0;
   double time_in_buffer_s = 0;  ///< time with some robot body closer than d_C to a visible environment body (true distances)
   double max_joint_acc_rad_s2 = 0;
-  long collisions = 0;          ///< kinematic: command-rate samples with distance < 0; MuJoCo: control cycles with contact
-  double first_collision_s = -1;
+  /// Safety, measured on the robot as the plant has it (not on the command), at the command rate:
+  /// robot–environment contact (true distance < 0, or a MuJoCo contact), self contact (a self pair of the
+  /// risk space at distance < 0) and joint-limit violations (a joint beyond its position limit).
+  SafetyCount environment_contact, self_contact, joint_limit;
+  long safety_violations = 0;  ///< events of all three kinds
+  long mujoco_contact_cycles = 0;  ///< MuJoCo: control cycles with a robot–environment contact
   long nonfinite_commands = 0;
   long saturated_cycles = 0;
   long control_cycles = 0;

@@ -14,39 +14,14 @@
 #include <riskspace/scene.hpp>
 #include <riskspace/shapes.hpp>
 
+#include "../support/planar_arm.hpp"  // a model built in code (ModelBuilder), as a driver without files would
+
 // The headers need C++20; the exported targets must ask for it (this project does not set a standard).
 static_assert(__cplusplus >= 202002L, "riskspace::core did not bring -std=c++20");
 
 namespace {
 
 using namespace riskspace;
-
-// Three revolute joints about z, links of 0.4 m along x, each a capsule of radius 3 cm.
-Model planarArm() {
-  ModelBuilder b("planar3", "core_only.cpp");
-  Link base;
-  base.name = "base";
-  b.addLink(base);
-  std::string parent = "base";
-  for (int i = 0; i < 3; ++i) {
-    Link l;
-    l.name = "link" + std::to_string(i + 1);
-    l.parent_name = parent;
-    l.joint.name = "joint" + std::to_string(i + 1);
-    l.joint.type = JointType::Revolute;
-    l.joint.axis = Eigen::Vector3d::UnitZ();
-    if (i > 0) l.joint.origin.translation() = Eigen::Vector3d(0.4, 0, 0);
-    l.joint.limits.has_position = true;
-    l.joint.limits.lower = -3.0;
-    l.joint.limits.upper = 3.0;
-    l.joint.limits.velocity = 3.0;
-    l.joint.limits.acceleration = 50.0;
-    l.bodies.push_back(CollisionBody{l.name + "/0", Capsule{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0, 0), 0.03}, "core_only"});
-    b.addLink(l);
-    parent = l.name;
-  }
-  return b.build();
-}
 
 int fail(const char* what) {
   std::fprintf(stderr, "core_only: %s\n", what);
@@ -56,7 +31,7 @@ int fail(const char* what) {
 }  // namespace
 
 int main() {
-  const Model arm = planarArm();
+  const Model arm = test::planarArm(Eigen::Vector3d::Constant(3.0), Eigen::Vector3d::Constant(50.0));
   Scene scene;  // a ball 10 cm from the last link (inside the 25 cm buffer)
   Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
   at.translation() = Eigen::Vector3d(1.0, 0.18, 0.0);
