@@ -124,14 +124,18 @@ TEST(Paper, Claim4_VirtualImpedanceAgainstTheBaselines) {
   struct Result {
     double dmin = 1e9, rmax = 0, track_rms;
   };
+  // The scenario's measurement window starts at 0.5 s: the summary measures the pass.
   auto measure = [](const Collector& c) {
+    EXPECT_EQ(c.summary.metrics.from, 0.5);
     Result r;
-    for (const Sample& s : c.samples)
-      if (s.t >= 0.5) {
-        r.dmin = std::min(r.dmin, s.min_distance);
-        r.rmax = std::max(r.rmax, s.r_plus_norm);
-      }
+    r.dmin = c.summary.min_distance_m;
+    r.rmax = c.summary.max_risk_norm;
     r.track_rms = c.summary.tracking_error_rms_m;
+    double logged = 1e9;  // the logged samples in the window agree (they are a finer grid than the command rate)
+    for (const Sample& s : c.samples)
+      if (s.t >= 0.5) logged = std::min(logged, s.min_distance);
+    EXPECT_LE(logged, r.dmin + 1e-12);
+    EXPECT_NEAR(logged, r.dmin, 2e-3);
     return r;
   };
   const Result vic = measure(run("sim3.yaml")), tj = measure(run("sim3.yaml", {{"controller.type", "transpose_jacobian"}})),

@@ -12,6 +12,9 @@ robot: ur5e
 initial: {q: home}
 duration: 5.0
 rates: {control: 20000, command: 200, sensing: 30, log: 500}
+# The ball starts inside every law's buffer (19.5 cm from the forearm, d_C = 34.67 cm) and each first pushes
+# the arm out; the comparison is of the tool passing the ball, so the summary measures from 0.5 s on.
+metrics: {from: 0.5}
 plant: {type: kinematic}
 risk: {cartesian_buffer: 0.3467, shaping: paper_cubic, self_collision: false, joint_limits: false}
 controller: {type: vic, k_r: 100, b_r: 20, sigma_threshold: 0.01, k_x: 10, b_x: 6.3246, v0: 1.0, d_m: 0.15, n: 7}
