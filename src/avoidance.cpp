@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "riskspace/errors.hpp"
@@ -18,7 +19,15 @@ RobotState::RobotState(int dof) : q(Eigen::VectorXd::Zero(dof)), qd(Eigen::Vecto
 References::References(int dof)
     : q(Eigen::VectorXd::Zero(dof)), qd(Eigen::VectorXd::Zero(dof)), qdd(Eigen::VectorXd::Zero(dof)) {}
 
-Command::Command(int dof) : qdd(Eigen::VectorXd::Zero(dof)), qd(Eigen::VectorXd::Zero(dof)) {}
+Command::Command(int dof)
+    : qdd(Eigen::VectorXd::Zero(dof)),
+      qd(Eigen::VectorXd::Zero(dof)),
+      qdd_lo(Eigen::VectorXd::Constant(dof, -std::numeric_limits<double>::infinity())),
+      qdd_hi(Eigen::VectorXd::Constant(dof, std::numeric_limits<double>::infinity())),
+      qd_lo(Eigen::VectorXd::Constant(dof, -std::numeric_limits<double>::infinity())),
+      qd_hi(Eigen::VectorXd::Constant(dof, std::numeric_limits<double>::infinity())) {}
+
+const char* saturationName(Saturation saturation) { return enumName(saturation); }
 
 namespace {
 
@@ -68,7 +77,18 @@ AvoidanceWorkspace::AvoidanceWorkspace(const AvoidanceController& c)
       cartesian(c.cartesianTask()),
       regions(static_cast<int>(c.space().pairs().size()), c.dof()),
       qdd_nominal(Eigen::VectorXd::Zero(c.dof())),
-      Jx(3, c.dof()) {}
+      Jx(3, c.dof()),
+      sns_svd(static_cast<int>(c.space().pairs().size()), c.dof()),
+      Jw(static_cast<Eigen::Index>(c.space().pairs().size()), c.dof()),
+      y(static_cast<Eigen::Index>(c.space().pairs().size())),
+      yw(static_cast<Eigen::Index>(c.space().pairs().size())),
+      uty(c.dof()),
+      qdd_o_w(c.dof()),
+      avoid(c.dof()),
+      task(c.dof()),
+      held(c.dof()),
+      best(c.dof()),
+      free(static_cast<size_t>(c.dof()), 1) {}
 
 bool saturateUniformly(Eigen::Ref<Eigen::VectorXd> v, const Eigen::VectorXd& limit) noexcept {
   double scale = 1.0;
@@ -80,6 +100,247 @@ bool saturateUniformly(Eigen::Ref<Eigen::VectorXd> v, const Eigen::VectorXd& lim
   }
   return false;
 }
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double limitOrInf(double v) { return std::isfinite(v) && v > 0 ? v : kInf; }
+
+// The bounds of one cycle of `dt` (Flacco, De Luca & Khatib 2012, the joint-space bounds of SNS), with the
+// position limits made hard by the braking distance: the next cycle's velocity stays within
+//   v_max = min(V, (q_max − q)/dt, √(2 A (q_max − q))),  v_min likewise,
+// (the next position then stays inside the limit, and a joint moving at v_max can still stop at the limit
+// decelerating at A), and the acceleration within
+//   q̈_max = min(A, (v_max − q̇)/dt),  q̈_min = max(−A, (v_min − q̇)/dt).
+// Where the state is already beyond (a joint past its limit, or faster than the window), the bound is the
+// fastest way back within the acceleration limit.
+void jointBounds(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double dt, Command& out) noexcept {
+  for (int j = 0; j < model.dof(); ++j) {
+    const double V = limitOrInf(model.velocityLimits()[j]), A = limitOrInf(model.accelerationLimits()[j]);
+    double vhi = V, vlo = -V;
+    if (model.hasPositionLimits(j)) {
+      const double up = model.upperLimits()[j] - q[j], down = q[j] - model.lowerLimits()[j];
+      vhi = std::min(vhi, up / dt);
+      vlo = std::max(vlo, -down / dt);
+      if (std::isfinite(A)) {
+        vhi = std::min(vhi, std::sqrt(2.0 * A * std::max(0.0, up)));
+        vlo = std::max(vlo, -std::sqrt(2.0 * A * std::max(0.0, down)));
+      }
+      if (vlo > vhi) {  // beyond a limit and the way back is longer than one cycle: back as fast as allowed
+        const double v = up < 0 ? vlo : vhi;
+        vlo = vhi = v;
+      }
+    }
+    double ahi = std::min(A, (vhi - qd[j]) / dt), alo = std::max(-A, (vlo - qd[j]) / dt);
+    if (alo > ahi) {  // faster than the window allows: decelerate as hard as the limit allows
+      const double a = qd[j] > vhi ? alo : ahi;
+      alo = ahi = a;
+    }
+    out.qd_lo[j] = vlo;
+    out.qd_hi[j] = vhi;
+    out.qdd_lo[j] = alo;
+    out.qdd_hi[j] = ahi;
+  }
+}
+
+double tolerance(double bound) { return 1e-12 * (1.0 + std::abs(bound)); }
+
+// Clamps x into [lo, hi]; true when it changed anything.
+bool clampInto(Eigen::Ref<Eigen::VectorXd> x, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) noexcept {
+  bool changed = false;
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    const double c = std::clamp(x[j], lo[j], hi[j]);
+    changed |= c != x[j];
+    x[j] = c;
+  }
+  return changed;
+}
+
+// The free joint that violates the bounds most, and the bound it violates (-1: none).
+int worstViolation(const Eigen::VectorXd& x, const Command& c, const std::vector<char>& free, double* bound) {
+  int worst = -1;
+  double amount = 0;
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    if (!free[static_cast<size_t>(j)]) continue;
+    const double over = x[j] - c.qdd_hi[j], under = c.qdd_lo[j] - x[j];
+    if (over > tolerance(c.qdd_hi[j]) && over > amount) {
+      amount = over;
+      worst = static_cast<int>(j);
+      *bound = c.qdd_hi[j];
+    }
+    if (under > tolerance(c.qdd_lo[j]) && under > amount) {
+      amount = under;
+      worst = static_cast<int>(j);
+      *bound = c.qdd_lo[j];
+    }
+  }
+  return worst;
+}
+
+// The largest s in [0, 1] with lo <= a + s b <= hi on the free joints (a within them), and the joint that
+// limits it (-1: none), with the bound it reaches.
+double largestShare(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Command& c, const std::vector<char>& free,
+                    int* critical, double* bound) {
+  double s = 1.0;
+  *critical = -1;
+  for (Eigen::Index j = 0; j < a.size(); ++j) {
+    if (!free[static_cast<size_t>(j)] || b[j] == 0.0) continue;
+    const double limit = b[j] > 0 ? c.qdd_hi[j] : c.qdd_lo[j];
+    const double sj = std::max(0.0, (limit - a[j]) / b[j]);
+    if (sj < s) {
+      s = sj;
+      *critical = static_cast<int>(j);
+      *bound = limit;
+    }
+  }
+  return s;
+}
+
+// The largest λ in [0, 1] with lo <= λ x <= hi (0 when zero itself is outside some joint's bounds).
+double largestScale(const Eigen::VectorXd& x, const Command& c) {
+  double l = 1.0;
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    if (c.qdd_lo[j] > 0 || c.qdd_hi[j] < 0) return 0.0;
+    if (x[j] > 0 && x[j] > c.qdd_hi[j]) l = std::min(l, c.qdd_hi[j] / x[j]);
+    if (x[j] < 0 && x[j] < c.qdd_lo[j]) l = std::min(l, c.qdd_lo[j] / x[j]);
+  }
+  return std::max(0.0, l);
+}
+
+int protectedDirections(const ThinSvd& svd, double sigma_threshold) {
+  int r = 0;
+  const auto s = svd.singularValues();
+  for (Eigen::Index i = 0; i < s.size(); ++i) r += s[i] >= sigma_threshold;
+  return r;
+}
+
+// The virtual impedance law with the held joints fixed at ws.held and the rest free: the avoidance part a
+// (ws.avoid: held joints at their values, the free ones solving the risk rows for what is left of y) and the
+// nominal part b (ws.task: q̈_o of the free joints, less its component along the risk rows' directions, with
+// the boundary layer: (I − V Ψ Vᵀ) q̈_o). Returns the number of singular values at or above σ_thre.
+int vicParts(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m) {
+  const RiskWorkspace& risk = ws.risk();
+  const VicParams& p = ctrl.config().vic;
+  const int n = ctrl.dof();
+  ws.Jw.topRows(m) = risk.J.topRows(m);
+  for (int j = 0; j < n; ++j) {
+    if (ws.free[static_cast<size_t>(j)]) {
+      ws.qdd_o_w[j] = ws.qdd_nominal[j];
+    } else {
+      ws.Jw.col(j).head(m).setZero();
+      ws.qdd_o_w[j] = 0.0;
+    }
+  }
+  ws.yw.head(m).noalias() = risk.J.topRows(m) * ws.held;
+  ws.yw.head(m) = ws.y.head(m) - ws.yw.head(m);
+  ws.sns_svd.compute(ws.Jw, m);
+  ws.sns_svd.applyUt(ws.yw, ws.uty);
+  const auto V = ws.sns_svd.V();
+  const auto sigma = ws.sns_svd.singularValues();
+  ws.avoid.setZero();
+  ws.task = ws.qdd_o_w;
+  for (int i = 0; i < ws.sns_svd.rank(); ++i) {
+    const LayerValue lv = boundaryLayer(p.layer, sigma[i], p.sigma_threshold);
+    ws.avoid += V.col(i) * (lv.psi_over_sigma * ws.uty[i]);
+    ws.task -= V.col(i) * (lv.psi * V.col(i).dot(ws.qdd_o_w));
+  }
+  for (int j = 0; j < n; ++j)
+    if (!ws.free[static_cast<size_t>(j)]) {
+      ws.avoid[j] = ws.held[j];
+      ws.task[j] = 0.0;
+    }
+  return protectedDirections(ws.sns_svd, p.sigma_threshold);
+}
+
+// Priority-preserving saturation of the virtual impedance law's command (out.qdd within the bounds already
+// is left as it is). Saturation in the null space (Flacco, De Luca & Khatib, ICRA 2012): joints that the
+// avoidance or the nominal task would drive past a bound are held at it, one at a time, and the avoidance is
+// solved again on the joints left free, as long as that keeps every protected risk direction (σ >= σ_thre);
+// the nominal task gets the largest share s of itself that fits. Whenever some set of held joints admits the
+// avoidance within the bounds, the avoidance is met exactly as the law asks; otherwise it is scaled (never
+// dropped) and the nominal task is left out.
+// `m`: the risk rows the law keeps (0 for no avoidance: then this is the nominal task alone, each joint that
+// would pass a bound held at it and the rest scaled as little as needed).
+void priorityVic(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m, Command& out) {
+  const int n = ctrl.dof();
+  CycleTelemetry& t = out.telemetry;
+  std::fill(ws.free.begin(), ws.free.end(), 1);
+  ws.held.setZero();
+  int held = 0, best_held = 0, directions = -1;
+  double best_s = -1.0;
+  for (int iter = 0; iter <= n; ++iter) {
+    const int r = vicParts(ctrl, ws, m);
+    if (directions < 0) directions = r;
+    if (r < directions) break;  // holding that joint cost the avoidance a direction: keep the best so far
+    double bound = 0;
+    const int worst = worstViolation(ws.avoid, out, ws.free, &bound);
+    if (worst < 0) {
+      int critical = -1;
+      const double s = largestShare(ws.avoid, ws.task, out, ws.free, &critical, &bound);
+      if (s > best_s) {
+        best_s = s;
+        best_held = held;
+        ws.best = ws.avoid + s * ws.task;
+      }
+      if (s >= 1.0 || critical < 0) break;
+      ws.free[static_cast<size_t>(critical)] = 0;
+      ws.held[critical] = bound;
+    } else {
+      ws.free[static_cast<size_t>(worst)] = 0;
+      ws.held[worst] = bound;
+    }
+    if (++held == n) break;
+  }
+  if (best_s >= 0) {
+    out.qdd = ws.best;
+    t.task_scale = best_s;
+    t.saturated_joints = best_held;
+    return;
+  }
+  // The avoidance alone does not fit: scale it (all joints free again), leave the task out.
+  std::fill(ws.free.begin(), ws.free.end(), 1);
+  ws.held.setZero();
+  vicParts(ctrl, ws, m);
+  const double l = largestScale(ws.avoid, out);
+  out.qdd = l * ws.avoid;
+  t.task_scale = 0.0;
+  t.avoidance_scale = l;
+  t.saturated_joints = 0;
+}
+
+// The same order for a law given as avoidance a + nominal b without a way to solve it again (the transpose
+// Jacobian): b gets what fits beside a, the joints it would drive past a bound held at it and the rest of b
+// scaled as little as needed; an a that does not fit alone is scaled, b left out.
+void priorityParts(const Eigen::VectorXd& a, AvoidanceWorkspace& ws, Command& out) {
+  CycleTelemetry& t = out.telemetry;
+  std::fill(ws.free.begin(), ws.free.end(), 1);
+  ws.task = out.qdd - a;
+  double bound = 0;
+  if (worstViolation(a, out, ws.free, &bound) < 0) {
+    double s = 1.0;
+    int held = 0;
+    for (int iter = 0; iter < static_cast<int>(a.size()); ++iter) {
+      int critical = -1;
+      s = largestShare(a, ws.task, out, ws.free, &critical, &bound);
+      if (s >= 1.0 || critical < 0) break;
+      ws.free[static_cast<size_t>(critical)] = 0;
+      out.qdd[critical] = bound;
+      ++held;
+    }
+    for (Eigen::Index j = 0; j < a.size(); ++j)
+      if (ws.free[static_cast<size_t>(j)]) out.qdd[j] = a[j] + s * ws.task[j];
+    t.task_scale = s;
+    t.saturated_joints = held;
+    return;
+  }
+  const double l = largestScale(a, out);
+  out.qdd = l * a;
+  t.task_scale = 0.0;
+  t.avoidance_scale = l;
+}
+
+}  // namespace
 
 ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, const RobotState& state,
                     const SceneState& scene, const References& refs, Command& out) noexcept {
@@ -158,8 +419,31 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
   }
 
   // 6. Limits.
-  if (c.limits.saturate && out.kind == CommandKind::Acceleration)
-    t.saturated = saturateUniformly(out.qdd, model.accelerationLimits());
+  if (c.limits.saturate && c.limits.saturation == Saturation::Uniform) {
+    if (out.kind == CommandKind::Acceleration) t.saturated = saturateUniformly(out.qdd, model.accelerationLimits());
+  } else if (c.limits.saturate) {
+    jointBounds(model, state.q, state.qd, 1.0 / c.control_rate, out);
+    if (out.kind == CommandKind::Velocity) {
+      t.saturated = clampInto(out.qd, out.qd_lo, out.qd_hi);
+      if (t.saturated) out.qdd = ctrl.velocityGain() * (out.qd - state.qd);
+    } else {
+      double bound = 0;
+      std::fill(ws.free.begin(), ws.free.end(), 1);
+      if (worstViolation(out.qdd, out, ws.free, &bound) >= 0) {
+        t.saturated = true;
+        const bool law_command = status == ControlStatus::Ok && !t.stale;
+        if (law_command && c.law == AvoidanceKind::VirtualImpedance) {
+          ws.y.head(ws.risk().m) = ws.vic.y.head(ws.risk().m);
+          priorityVic(ctrl, ws, ws.risk().m, out);
+        } else if (law_command && c.law == AvoidanceKind::TransposeJacobian) {
+          priorityParts(ws.tj.avoidance, ws, out);
+        } else if (law_command) {
+          priorityVic(ctrl, ws, 0, out);  // no avoidance: the nominal task alone
+        }
+        clampInto(out.qdd, out.qdd_lo, out.qdd_hi);  // the braking command, and the last rounding
+      }
+    }
+  }
 
   // 7. Telemetry. Regions (Eq. 25): the baselines have no boundary layer of their own; their cycles are
   // classified by the same singular values and σ_thre, for comparable plots.
@@ -190,7 +474,10 @@ bool integrateVelocity(const AvoidanceController& ctrl, const Command& cmd, doub
                        bool take_velocity) noexcept {
   if (take_velocity && cmd.kind == CommandKind::Velocity) qd_c = cmd.qd;
   else qd_c += dt * cmd.qdd;
-  return ctrl.config().limits.saturate && saturateUniformly(qd_c, ctrl.model().velocityLimits());
+  const LimitOptions& l = ctrl.config().limits;
+  if (!l.saturate) return false;
+  if (l.saturation == Saturation::Uniform) return saturateUniformly(qd_c, ctrl.model().velocityLimits());
+  return clampInto(qd_c, cmd.qd_lo, cmd.qd_hi);
 }
 
 }  // namespace riskspace

@@ -43,7 +43,8 @@ TransposeJacobianLaw::TransposeJacobianLaw(std::shared_ptr<const RiskSpace> spac
 TransposeJacobianWorkspace::TransposeJacobianWorkspace(const TransposeJacobianLaw& law)
     : svd(static_cast<int>(law.space().pairs().size()), law.space().model().dof()),
       y(static_cast<Eigen::Index>(law.space().pairs().size())),
-      task(law.space().model().dof()) {}
+      task(law.space().model().dof()),
+      avoidance(Eigen::VectorXd::Zero(law.space().model().dof())) {}
 
 void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, const RiskWorkspace& risk,
              const Eigen::Ref<const Eigen::Matrix3Xd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
@@ -55,6 +56,7 @@ void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, co
   ws.task.noalias() = Jx.transpose() * f;
   ws.svd.compute(risk.J, m);
   if (m == 0) {
+    ws.avoidance.setZero();
     qdd_out = ws.task;
     return;
   }
@@ -66,7 +68,8 @@ void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, co
     if (s[i] > p.rank_tolerance * s[0]) qdd_out -= V.col(i) * V.col(i).dot(ws.task);
   // Risk term Jᵀ(−k_r r_+ − b_r ṙ_+).
   ws.y.head(m) = -p.k_r * risk.r_plus.head(m) - p.b_r * risk.rdot_plus.head(m);
-  qdd_out.noalias() += risk.J.topRows(m).transpose() * ws.y.head(m);
+  ws.avoidance.noalias() = risk.J.topRows(m).transpose() * ws.y.head(m);
+  qdd_out += ws.avoidance;
 }
 
 // ---- velocity level (Eq. 35-36) ---------------------------------------------------------------------------

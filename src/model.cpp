@@ -39,6 +39,23 @@ Model Model::withBase(const Eigen::Isometry3d& world_T_root) const {
   return m;
 }
 
+Model Model::withLimit(int dof, Limit which, double value, const std::string& source) const {
+  const std::string src = source.empty() ? source_ : source;
+  const char* what = which == Limit::Velocity ? "velocity limit" : which == Limit::Acceleration ? "acceleration limit" : "effort limit";
+  if (dof < 0 || dof >= dof_) throw InputError(src, 0, what, std::to_string(dof), "no such dof (the model has " + std::to_string(dof_) + ")");
+  if (!(value > 0)) throw InputError(src, 0, dof_names_[static_cast<size_t>(dof)] + " " + what, formatNumber(value), "must be positive (.inf: unknown)");
+  Model m = *this;
+  Eigen::VectorXd& v = which == Limit::Velocity ? m.velocity_ : which == Limit::Acceleration ? m.acceleration_ : m.effort_;
+  v[dof] = value;
+  for (Link& l : m.links_)
+    if (l.joint.dof == dof) {
+      double& field = which == Limit::Velocity ? l.joint.limits.velocity
+                      : which == Limit::Acceleration ? l.joint.limits.acceleration : l.joint.limits.effort;
+      field = value;
+    }
+  return m;
+}
+
 // ------------------------------------------------------------------------------------------------
 // ModelBuilder
 

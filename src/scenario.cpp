@@ -273,7 +273,8 @@ RiskOptions risk(const YamlField& f) {
 
 void controller(const YamlField& f, SimulationConfig& c) {
   f.checkKeys({"type", "k_r", "b_r", "bandwidth", "bandwidth_hz", "damping_ratio", "sigma_threshold", "boundary_layer",
-               "qdot_threshold", "variable_damping", "brake_gain", "k_x", "b_x", "v0", "d_m", "n"});
+               "qdot_threshold", "variable_damping", "brake_gain", "k_x", "b_x", "v0", "d_m", "n", "saturation"});
+  if (f.has("saturation")) c.saturation = choice<Saturation>(f["saturation"]);
   c.avoidance = f.has("type") ? choice<AvoidanceKind>(f["type"])
                               : AvoidanceKind::VirtualImpedance;
   VicParams& p = c.vic;

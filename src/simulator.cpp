@@ -64,6 +64,7 @@ AvoidanceConfig controllerConfig(const SimulationConfig& c) {
   a.velocity_level = c.velocity_level;
   a.nominal = c.nominal;
   a.limits.saturate = c.saturate;
+  a.limits.saturation = c.saturation;
   a.control_rate = c.rates.control;
   // A velocity command: the kinematic plant takes it as it is (its implied acceleration reaches it in one
   // cycle); the MuJoCo plant tracks it with q̈ = K (q̇_c − q̇).

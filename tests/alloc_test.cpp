@@ -33,7 +33,7 @@ struct CycleCounts {
 // Runs `steps` cycles of a controller built from a scenario, the scene moved by `move` (before the counter
 // is armed the first cycle runs once, as a driver's warm-up would not need to).
 template <class Move>
-CycleCounts runCycles(const SimulationConfig& c, AvoidanceKind law, int steps, double dt, Move move) {
+CycleCounts runCycles(const SimulationConfig& c, AvoidanceKind law, int steps, double dt, Move move, long* saturated = nullptr) {
   AvoidanceConfig cfg = controllerConfig(c);
   cfg.law = law;
   const AvoidanceController ctrl(c.model, c.scene, c.risk, cfg);
@@ -59,6 +59,7 @@ CycleCounts runCycles(const SimulationConfig& c, AvoidanceKind law, int steps, d
     state.q += dt * qd_c;
     out.avoiding += cmd.telemetry.m > 0;
     out.outside += cmd.telemetry.m == 0;
+    if (saturated) *saturated += cmd.telemetry.saturated;
     ++out.cycles;
     if (k == 0) counter.emplace();
   }
@@ -105,16 +106,37 @@ TEST(Alloc, CycleWithATrackedPersonAllocatesNothingForEveryLaw) {
   }
 }
 
+TEST(Alloc, CycleWithBindingLimitsAllocatesNothingForEveryLaw) {
+  // The UR5e given tight limits (5 rad/s², 0.3 rad/s) while the ball passes: the priority saturation holds
+  // joints and solves the avoidance again, or clamps the velocity-level command, in many cycles.
+  SimulationConfig c = loadScenario(kScenarios + "/paper/sim3.yaml");
+  for (int d = 0; d < c.model.dof(); ++d)
+    c.model = c.model.withLimit(d, Model::Limit::Acceleration, 5.0).withLimit(d, Model::Limit::Velocity, 0.3);
+  for (const AvoidanceKind law : kLaws) {
+    long saturated = 0;
+    const CycleCounts n = runCycles(c, law, 3000, 1e-3, [&](double t, SceneState& st) {
+      st.time = t;
+      st.setRigid(0, Isometry3d(Eigen::Translation3d(Vector3d(0.60, -0.17 + 1.2 - 0.8 * t, 0.49))), Vector3d(0, -0.8, 0),
+                  Vector3d::Zero());
+    }, &saturated);
+    std::printf("[ alloc    ] %-18s limits: %zu allocations in %ld cycles (%ld avoiding, %ld saturated)\n", avoidanceKindName(law),
+                n.allocations, n.cycles, n.avoiding, saturated);
+    EXPECT_EQ(n.allocations, 0u) << avoidanceKindName(law);
+    if (law != AvoidanceKind::None) EXPECT_GT(saturated, 100) << avoidanceKindName(law);  // (none: holding still, nothing to limit)
+  }
+}
+
 // Arms the counter at the first sample (the loop has started: everything before is set-up) and reads it at
 // the end of the run. Records nothing itself.
 struct LoopWatch : SimulationObserver {
   std::optional<test::AllocationCounter> counter;
   std::size_t allocations = 0;
-  long samples = 0, active = 0;
+  long samples = 0, active = 0, saturated = 0;
   void onSample(const Sample& s) override {
     if (!counter) counter.emplace();
     ++samples;
     active += s.m > 0;
+    saturated += s.saturated;
   }
   void onFinish(const SimulationSummary&) override {
     allocations = counter ? counter->count() : 0;
@@ -127,6 +149,7 @@ TEST(Alloc, TheWholeSimulationLoopAllocatesNothing) {
     const char* file;
     double duration;
   };
+  long total_saturated = 0;
   for (const Case& cs : {Case{"/paper/sim3.yaml", 2.5}, Case{"/demo.yaml", 4.0}}) {
     for (const PlantKind plant : {PlantKind::Kinematic, PlantKind::MuJoCo}) {
       if (plant == PlantKind::MuJoCo && !haveMujoco()) continue;
@@ -138,13 +161,16 @@ TEST(Alloc, TheWholeSimulationLoopAllocatesNothing) {
         c.rates.control = 5000;
         LoopWatch watch;
         const SimulationSummary sum = simulate(c, &watch);
-        std::printf("[ alloc    ] %-22s %-9s %-18s %zu allocations in %ld control cycles (%ld of %ld samples active)\n", cs.file,
-                    plantKindName(plant), avoidanceKindName(law), watch.allocations, sum.control_cycles, watch.active, watch.samples);
+        std::printf("[ alloc    ] %-22s %-9s %-18s %zu allocations in %ld control cycles (%ld of %ld samples active, %ld saturated)\n",
+                    cs.file, plantKindName(plant), avoidanceKindName(law), watch.allocations, sum.control_cycles, watch.active,
+                    watch.samples, watch.saturated);
         EXPECT_EQ(watch.allocations, 0u) << cs.file << " " << plantKindName(plant) << " " << avoidanceKindName(law);
         EXPECT_GT(watch.active, 5) << cs.file << " " << plantKindName(plant) << " " << avoidanceKindName(law);
+        total_saturated += watch.saturated;
       }
     }
   }
+  EXPECT_GT(total_saturated, 50);  // the priority saturation ran too
 }
 
 }  // namespace

@@ -108,6 +108,7 @@ TEST(Avoidance, BaselinesAreTheirLawsAndAreClassifiedByTheSameSingularValues) {
   for (const AvoidanceKind law : {AvoidanceKind::TransposeJacobian, AvoidanceKind::VelocityLevel, AvoidanceKind::None}) {
     AvoidanceConfig cfg = s.config(law, NominalTaskParams::Kind::CartesianImpedance);
     cfg.control_rate = 1000;
+    cfg.limits.saturate = false;  // the laws as they are (the limits: limits_test.cpp)
     const AvoidanceController ctrl(s.model, s.scene, RiskOptions{}, cfg);
     AvoidanceWorkspace ws(ctrl);
     SceneState st(ctrl.scene());
@@ -291,12 +292,15 @@ TEST(Avoidance, HiddenBodiesAreNotRisks) {
   }
 }
 
-TEST(Avoidance, CommandsStayWithinTheLimits) {
+// Uniform saturation (the comparison mode): one factor into the acceleration limits, the integrated
+// velocity into the velocity limits. (Priority saturation, the default: limits_test.cpp.)
+TEST(Avoidance, UniformSaturationScalesIntoTheLimits) {
   const Model m = test::planarArm(Vector3d(1.0, 1.0, 1.0), Vector3d(2.0, 3.0, 4.0));
   Scene scene;
   scene.bodies.push_back({"ball", Sphere{Vector3d::Zero(), 0.05}, Isometry3d(Eigen::Translation3d(0.6, 0.12, 0)), false});
   AvoidanceConfig cfg;
   cfg.nominal.joint = JointImpedance::critical(3, 20.0);
+  cfg.limits.saturation = Saturation::Uniform;
   const AvoidanceController ctrl(m, scene, RiskOptions{}, cfg);
   AvoidanceWorkspace ws(ctrl);
   SceneState st(ctrl.scene());

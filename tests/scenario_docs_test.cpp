@@ -222,6 +222,7 @@ TEST(ScenarioDocs, EveryChoiceTheLoaderKnowsIsDocumented) {
   addNames<InferredPolicy>(tables, "InferredPolicy");
   addNames<PlantKind>(tables, "PlantKind");
   addNames<RecordingFormat>(tables, "RecordingFormat");
+  addNames<Saturation>(tables, "Saturation");
   std::set<std::string> choices;
   // choice<Enum>(field): the enum's table; choice<Enum>(field, {{"name", Enum::Value}, ...}): the list; and
   // comparisons such as type == "sphere".
@@ -235,7 +236,7 @@ TEST(ScenarioDocs, EveryChoiceTheLoaderKnowsIsDocumented) {
     for (const auto& n : tables[type]) choices.insert(n);
     ++tabled;
   }
-  EXPECT_GE(tabled, 12) << "found only " << tabled << " choice<Enum>(field) calls: has the loader changed?";
+  EXPECT_GE(tabled, 13) << "found only " << tabled << " choice<Enum>(field) calls: has the loader changed?";
   for (const std::regex* re : {&option, &compare})
     for (std::sregex_iterator it(code.begin(), code.end(), *re), end; it != end; ++it) choices.insert((*it)[1]);
   ASSERT_GE(choices.size(), 25u) << "found only " << choices.size() << " choices: has the loader changed?";

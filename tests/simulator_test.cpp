@@ -215,7 +215,9 @@ double offLine(const VectorXd& q, const VectorXd& q0, const VectorXd& dir) {
   return (d - d.dot(dir) * dir).norm();
 }
 
-TEST(Simulator, AccelerationSaturationScalesTheWholeCommand) {
+// Uniform saturation (controller.saturation: uniform, kept for comparison): one factor for the whole
+// command. (Priority saturation, the default: limits_test.cpp.)
+TEST(Simulator, UniformAccelerationSaturationScalesTheWholeCommand) {
   const Vector3d a_max(1.0, 2.0, 4.0);
   const Model m = planarArm(Vector3d::Constant(kInf), a_max);
   const VectorXd q0 = Vector3d(0.5, -0.4, 0.3), q_ref = VectorXd::Zero(3);
@@ -224,6 +226,7 @@ TEST(Simulator, AccelerationSaturationScalesTheWholeCommand) {
   for (const bool sat : {true, false}) {
     SimulationConfig c = config(m, q0, q_ref, omega);
     c.saturate = sat;
+    c.saturation = Saturation::Uniform;
     Recorder rec;
     const SimulationSummary s = simulate(c, &rec);
     // At t = 0 the nominal command is ω² (q_ref − q0) = (−50, 40, −30): 50 times joint 1's limit.
@@ -259,7 +262,7 @@ TEST(Simulator, AccelerationSaturationScalesTheWholeCommand) {
   }
 }
 
-TEST(Simulator, VelocitySaturationScalesTheWholeCommand) {
+TEST(Simulator, UniformVelocitySaturationScalesTheWholeCommand) {
   const Vector3d v_max(0.2, 0.5, 1.0);
   const Model m = planarArm(v_max);
   const VectorXd q0 = Vector3d(0.5, -0.4, 0.3), q_ref = VectorXd::Zero(3);
@@ -268,6 +271,7 @@ TEST(Simulator, VelocitySaturationScalesTheWholeCommand) {
     SimulationConfig c = config(m, q0, q_ref, 10.0);
     c.duration = 1.5;
     c.saturate = sat;
+    c.saturation = Saturation::Uniform;
     Recorder rec;
     const SimulationSummary s = simulate(c, &rec);
     double max_ratio = 0, max_off = 0;

@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <vector>
 
 #include "riskspace/baselines.hpp"
 #include "riskspace/controller.hpp"
@@ -65,11 +66,28 @@ struct EnumNames<NominalTaskParams::Kind> {
                                                                              {NominalTaskParams::Kind::None, "none"}}};
 };
 
+/// How a command that exceeds the robot's limits is brought within them (docs/math.md §6).
+enum class Saturation {
+  /// Bounds from the position (the braking distance the acceleration limit allows), velocity and
+  /// acceleration limits, met with priorities: the avoidance first (re-solved on the joints still free
+  /// when some saturate: saturation in the null space, Flacco, De Luca & Khatib 2012), the nominal task
+  /// with what is left (scaled, never undoing the avoidance); an avoidance that cannot be met is scaled,
+  /// never dropped. Joints never pass their position limits. The default.
+  Priority,
+  /// The whole command scaled down by one factor so that |q̈_j| <= the acceleration limits (and the
+  /// integrated velocity command to the velocity limits); position limits only as risk pairs. For comparison.
+  Uniform,
+};
+const char* saturationName(Saturation saturation);
+template <>
+struct EnumNames<Saturation> {
+  static constexpr std::array<NamedValue<Saturation>, 2> table{{{Saturation::Priority, "priority"}, {Saturation::Uniform, "uniform"}}};
+};
+
 /// How commands are kept within the model's limits (where the model knows them).
 struct LimitOptions {
-  /// Scale an acceleration command down uniformly (keeping its direction) so that |q̈_j| <= the acceleration
-  /// limits, and an integrated velocity command (integrateVelocity) to the velocity limits.
-  bool saturate = true;
+  bool saturate = true;  ///< false: no limits at all (the law's command as it is)
+  Saturation saturation = Saturation::Priority;
 };
 
 struct AvoidanceConfig {
@@ -123,8 +141,11 @@ struct CycleTelemetry {
   double r_plus_norm = 0.0;          ///< ‖r_+‖
   double b_f = 1.0;                  ///< variable damping factor (the virtual impedance law)
   bool avoiding = false;             ///< some pair is active (m > 0)
-  bool saturated = false;            ///< the limits scaled the command down
+  bool saturated = false;            ///< the limits changed the command
   bool stale = false;                ///< the scene was stale: the command is the braking command
+  double task_scale = 1.0;           ///< priority saturation: the share of the nominal task kept (0..1)
+  double avoidance_scale = 1.0;      ///< priority saturation: the share of the avoidance kept (< 1: it alone was infeasible)
+  int saturated_joints = 0;          ///< priority saturation: joints held at a bound while the others were re-solved
 };
 
 /// The command of one cycle and its telemetry.
@@ -134,6 +155,9 @@ struct Command {
   CommandKind kind = CommandKind::Acceleration;
   Eigen::VectorXd qdd;  ///< [rad/s²] the acceleration command (Velocity: K (q̇_c − q̇))
   Eigen::VectorXd qd;   ///< [rad/s] the velocity command (kind Velocity only)
+  /// Priority saturation: this cycle's bounds on q̈ and on the next cycle's q̇ (from the position limits'
+  /// braking distance, the velocity and the acceleration limits; ±inf where the model has no limit).
+  Eigen::VectorXd qdd_lo, qdd_hi, qd_lo, qd_hi;
   CycleTelemetry telemetry;
 };
 
@@ -178,6 +202,11 @@ struct AvoidanceWorkspace {
   ThinSvd regions;               ///< the baselines' σ_min
   Eigen::VectorXd qdd_nominal;   ///< q̈_o of the last cycle
   Eigen::Matrix3Xd Jx;           ///< the baselines' task Jacobian
+  // Priority saturation (scratch).
+  ThinSvd sns_svd;
+  RowMatrix Jw;
+  Eigen::VectorXd y, yw, uty, qdd_o_w, avoid, task, held, best;
+  std::vector<char> free;
   const RiskWorkspace& risk() const noexcept { return vic.risk; }
 };
 
@@ -188,8 +217,9 @@ ControlStatus cycle(const AvoidanceController& controller, AvoidanceWorkspace& w
                     const SceneState& scene, const References& references, Command& out) noexcept;
 
 /// Integrates a command into a joint velocity command over one period `dt` [s]: q̇_c = the velocity command
-/// (kind Velocity, when `take_velocity`), else q̇_c + dt q̈; then, when the controller saturates, scaled
-/// down uniformly to the velocity limits. True when it scaled. Allocation-free.
+/// (kind Velocity, when `take_velocity`), else q̇_c + dt q̈; then, when the controller saturates, brought
+/// within the velocity bounds (priority: each joint into the cycle's [qd_lo, qd_hi]; uniform: scaled down
+/// by one factor to the velocity limits). True when it changed it. Allocation-free.
 bool integrateVelocity(const AvoidanceController& controller, const Command& command, double dt,
                        Eigen::Ref<Eigen::VectorXd> qd_command, bool take_velocity = true) noexcept;
 

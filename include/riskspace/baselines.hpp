@@ -37,6 +37,7 @@ struct TransposeJacobianWorkspace {
   explicit TransposeJacobianWorkspace(const TransposeJacobianLaw& law);
   ThinSvd svd;  ///< of the last cycle's J (its singular values classify the cycle's region)
   Eigen::VectorXd y, task;
+  Eigen::VectorXd avoidance;  ///< the last command's risk term Jᵀ(−k_r r_+ − b_r ṙ_+) (zero without active pairs)
 };
 
 /// Eq. 34 for the risk terms in `risk`. `Jx` is the task's 3 x n position Jacobian; the errors are x − x_r

@@ -145,6 +145,12 @@ class Model {
   const Eigen::Isometry3d& base() const noexcept { return base_; }
   /// A copy of this model placed at `world_T_root`.
   Model withBase(const Eigen::Isometry3d& world_T_root) const;
+  /// Which limit withLimit() replaces.
+  enum class Limit { Velocity, Acceleration, Effort };
+  /// A copy with one dof's velocity [rad/s, m/s], acceleration [rad/s², m/s²] or effort [N m, N] limit
+  /// replaced (its joint's limits too; joints that mimic it follow). InputError (naming `source`) for a
+  /// dof out of range or a limit that is not positive (infinity: unknown).
+  Model withLimit(int dof, Limit which, double value, const std::string& source = "") const;
 
   /// Per-dof limits (from the dof's master joint); +/- infinity where unknown.
   const Eigen::VectorXd& lowerLimits() const noexcept { return lower_; }

@@ -96,6 +96,7 @@ struct SimulationConfig {
   double torque_gain = 50.0;  ///< G of the computed torque [1/s] (MuJoCo plant)
   double velocity_gain = 50.0; ///< [1/s]: the velocity-level baseline's q̇ command becomes q̈ = K (q̇_VL − q̇) on the MuJoCo plant
   bool saturate = true;
+  Saturation saturation = Saturation::Priority;  ///< how the limits are met (avoidance.hpp)
   bool record_pairs = true;   ///< keep the active pairs' witness points per logged sample
   MetricsWindow metrics;      ///< the part of the run the summary measures
 };
