@@ -112,4 +112,33 @@ LoadedRobot loadRobotWithUrdf(const std::string& name_or_path) {
   return r;
 }
 
+LoadedRobot loadRobotWithSidecar(const std::string& name_or_path, const std::string& sidecar_path) {
+  std::ifstream in(sidecar_path, std::ios::binary);
+  if (!in) throw InputError(sidecar_path, 0, "sidecar", sidecar_path, "cannot open the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string sidecar = ss.str();
+  for (const auto& b : kBuiltins)
+    if (name_or_path == b.name) {
+      if (!endsWith(b.file, ".urdf"))
+        throw InputError(sidecar_path, 0, "sidecar", name_or_path, "a DH table has no sidecar (its options are in the table)");
+      const std::string source = std::string("builtin:") + b.name + " (data/robots/" + b.file + ")";
+      LoadedRobot r{loadUrdfString(builtinRobotFile(b.file), source, sidecar, sidecar_path), builtinRobotFile(b.file),
+                    std::string("builtin:data/robots/") + b.file};
+      return r;
+    }
+  std::string lower = name_or_path;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (!(endsWith(lower, ".urdf") || endsWith(lower, ".xml")))
+    throw InputError(sidecar_path, 0, "sidecar", name_or_path, "only a URDF robot takes a sidecar");
+  UrdfOptions o;
+  o.sidecar_path = sidecar_path;
+  LoadedRobot r{loadUrdf(name_or_path, o), "", name_or_path};
+  std::ifstream u(name_or_path, std::ios::binary);
+  std::ostringstream us;
+  us << u.rdbuf();
+  r.urdf_text = us.str();
+  return r;
+}
+
 }  // namespace riskspace

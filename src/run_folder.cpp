@@ -489,6 +489,9 @@ SimulationSummary readSummary(const fs::path& p) {
   safety("self_contact", "max_penetration_m", s.self_contact);
   safety("joint_limit", "max_excess", s.joint_limit);
   s.mujoco_contact_cycles = f.whole(r, "mujoco_contact_cycles");
+  s.torque_saturated_cycles = f.whole(r, "torque_saturated_cycles");
+  s.max_joint_torque_nm = f.num(r, "max_joint_torque_nm", std::numeric_limits<double>::quiet_NaN());  // null: no torques
+  s.max_torque_ratio = f.num(r, "max_torque_ratio", std::numeric_limits<double>::quiet_NaN());
   s.nonfinite_commands = f.whole(r, "nonfinite_commands");
   s.saturated_cycles = f.whole(r, "saturated_cycles");
   s.control_cycles = f.whole(r, "control_cycles");
@@ -747,6 +750,9 @@ std::string summaryJson(const SimulationSummary& s) {
   j["self_contact"] = safety(s.self_contact, "max_penetration_m");
   j["joint_limit"] = safety(s.joint_limit, "max_excess");
   j["mujoco_contact_cycles"] = s.mujoco_contact_cycles;
+  j["torque_saturated_cycles"] = s.torque_saturated_cycles;
+  j["max_joint_torque_nm"] = number(s.max_joint_torque_nm);
+  j["max_torque_ratio"] = number(s.max_torque_ratio);
   j["nonfinite_commands"] = s.nonfinite_commands;
   j["saturated_cycles"] = s.saturated_cycles;
   j["control_cycles"] = s.control_cycles;

@@ -1,9 +1,11 @@
 #include "riskspace/scenario.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -527,21 +529,53 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
   SimulationConfig c;
   c.source = source;
   c.name = root.has("name") ? root["name"].asString() : fs::path(source).stem().string();
-  // The robot: a built-in name, or a file relative to the scenario.
+  // The robot: a built-in name, or a file relative to the scenario; or a map of that (`model`), another
+  // sidecar and limits to override.
   {
     const YamlField rf = root["robot"];
-    std::string spec = rf.asString();
+    if (rf.isMap()) rf.checkKeys({"model", "sidecar", "acceleration_limits", "velocity_limits", "effort_limits"});
+    const YamlField mf = rf.isMap() ? rf["model"] : rf;
+    std::string spec = mf.asString();
     bool builtin = false;
     for (const auto& b : builtinRobotNames()) builtin |= spec == b;
     if (!builtin) {
       const fs::path p(spec);
       spec = (p.is_relative() ? fs::path(base_dir) / p : p).string();
-      if (!fs::exists(spec)) rf.failValue(rf.asString(), "no built-in robot and no file with this name (looked for " + spec + ")");
+      if (!fs::exists(spec)) mf.failValue(mf.asString(), "no built-in robot and no file with this name (looked for " + spec + ")");
     }
-    LoadedRobot r = loadRobotWithUrdf(spec);
+    std::string sidecar;
+    if (rf.isMap() && rf.has("sidecar")) {
+      const YamlField sf = rf["sidecar"];
+      const fs::path p(sf.asString());
+      sidecar = (p.is_relative() ? fs::path(base_dir) / p : p).string();
+      if (!fs::exists(sidecar)) sf.failValue(sf.asString(), "no such sidecar file (looked for " + sidecar + ")");
+    }
+    LoadedRobot r = sidecar.empty() ? loadRobotWithUrdf(spec) : loadRobotWithSidecar(spec, sidecar);
     c.model = std::move(r.model);
     c.urdf_text = std::move(r.urdf_text);
     c.urdf_source = std::move(r.urdf_source);
+    if (rf.isMap()) {
+      for (const auto& [key, which] : {std::pair{"acceleration_limits", Model::Limit::Acceleration},
+                                       std::pair{"velocity_limits", Model::Limit::Velocity}, std::pair{"effort_limits", Model::Limit::Effort}}) {
+        if (!rf.has(key)) continue;
+        const YamlField lf = rf[key];
+        lf.requireMap();
+        for (const std::string& joint : lf.keys()) {
+          const auto& names = c.model.dofNames();
+          const auto it = std::find(names.begin(), names.end(), joint);
+          if (it == names.end()) {
+            std::string close = detail::closestMatch(joint, names);
+            for (const std::string& nm : names)  // "elbow" for "elbow_joint"
+              if (close.empty() && nm.find(joint) != std::string::npos) close = nm;
+            lf.failValue(joint, "not a joint of the robot" + (close.empty() ? std::string() : "; did you mean '" + close + "'?"));
+          }
+          const std::string text = lf[joint].isScalar() ? lf[joint].node().Scalar() : "";
+          const bool none = text == ".inf" || text == ".Inf" || text == ".INF" || text == "inf";  // no limit
+          const double value = none ? std::numeric_limits<double>::infinity() : positive(lf[joint]);
+          c.model = c.model.withLimit(static_cast<int>(it - names.begin()), which, value, source);
+        }
+      }
+    }
   }
   if (root.has("base")) c.model = c.model.withBase(detail::parsePose(root["base"]) * c.model.base());
   c.q0 = c.model.home();

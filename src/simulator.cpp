@@ -232,6 +232,24 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
       mj->setEnvironment(truth);
       mj->dynamics(M, F);
       computedTorque(M, F, cmd.qdd, qd_des, state.qd, c.torque_gain, tau);
+      // The motors deliver at most their effort limits.
+      bool clipped = false;
+      double ratio = 0;
+      for (int j = 0; j < n; ++j) {
+        const double lim = model.effortLimits()[j];
+        if (!(std::isfinite(lim) && lim > 0)) continue;
+        ratio = std::max(ratio, std::abs(tau[j]) / lim);
+        if (std::abs(tau[j]) > lim) {
+          tau[j] = std::copysign(lim, tau[j]);
+          clipped = true;
+        }
+      }
+      if (c.metrics.contains(t)) {
+        sum.torque_saturated_cycles += clipped;
+        sum.max_torque_ratio = std::isnan(sum.max_torque_ratio) ? ratio : std::max(sum.max_torque_ratio, ratio);
+        const double peak = tau.cwiseAbs().maxCoeff();
+        sum.max_joint_torque_nm = std::isnan(sum.max_joint_torque_nm) ? peak : std::max(sum.max_joint_torque_nm, peak);
+      }
       mj->step(tau);
       mj->getState(q_robot, qd_robot);
       last_contacts = mj->robotEnvironmentContacts();

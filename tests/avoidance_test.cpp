@@ -63,6 +63,7 @@ TEST(Avoidance, VirtualImpedanceCycleIsEvaluateNominalCommandBitForBit) {
   for (const auto nominal : {NominalTaskParams::Kind::JointImpedance, NominalTaskParams::Kind::CartesianImpedance}) {
     AvoidanceConfig cfg = s.config(AvoidanceKind::VirtualImpedance, nominal);
     cfg.nominal.orientation_off_while_avoiding = true;
+    cfg.limits.saturate = false;  // the pieces as they are (the limits: limits_test.cpp)
     const AvoidanceController ctrl(s.model, s.scene, RiskOptions{}, cfg);
     AvoidanceWorkspace ws(ctrl);
     SceneState st(ctrl.scene());
@@ -95,7 +96,6 @@ TEST(Avoidance, VirtualImpedanceCycleIsEvaluateNominalCommandBitForBit) {
       EXPECT_EQ(cmd.telemetry.sigma_min, vws.telemetry.sigma_min);
       EXPECT_EQ(cmd.telemetry.region, vws.telemetry.region);
       EXPECT_EQ(ws.qdd_nominal, qdd_o);
-      // The UR5e has no acceleration limits in its description: nothing is scaled.
       EXPECT_FALSE(cmd.telemetry.saturated);
       EXPECT_EQ(cmd.qdd, qdd) << "cycle " << k;
       state.q += 1e-3 * state.qd;

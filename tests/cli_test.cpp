@@ -27,7 +27,13 @@ TEST(Cli, InfoJsonMatchesTheLibrary) {
   EXPECT_EQ(j["collision_bodies"].size(), 8u);
   EXPECT_EQ(j["joints"][1]["name"], "shoulder_pan_joint");
   EXPECT_DOUBLE_EQ(j["joints"][3]["upper"].get<double>(), 3.141592653589793);
-  EXPECT_TRUE(j["joints"][1]["acceleration"].is_null());  // unknown: null, not infinity
+  EXPECT_DOUBLE_EQ(j["joints"][1]["acceleration"].get<double>(), 15.0);  // the sidecar's (derived from the torques)
+  EXPECT_DOUBLE_EQ(j["joints"][1]["effort"].get<double>(), 150.0);
+  {
+    const CliRun dh = run("info ur5e_dh --json");  // the DH table gives no acceleration limits
+    ASSERT_EQ(dh.status, 0) << dh.out;
+    EXPECT_TRUE(nlohmann::json::parse(dh.out)["joints"][0]["acceleration"].is_null());  // unknown: null, not infinity
+  }
   const Model m = loadBuiltinRobot("ur5e");
   KinematicsWorkspace ws(m);
   Eigen::VectorXd q(6);

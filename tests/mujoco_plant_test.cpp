@@ -471,3 +471,49 @@ TEST(MujocoPlantErrors, RejectsBadInput) {
 
 }  // namespace
 }  // namespace riskspace
+
+namespace riskspace {
+namespace {
+
+using Eigen::VectorXd;
+
+// The built-in robots' acceleration limits against their torques, on MuJoCo's mass matrix M(q) and gravity
+// g(q) over random configurations (at rest). The UR5e's limits are derived from its torques (its sidecar):
+// every a with |a_k| <= A_k must be deliverable, |M(q) a + g(q)|_j <= tau_max,j, i.e.
+// sum_k |M_jk| A_k + |g_j| <= tau_max,j. Franka publishes the Panda's: each joint alone must be deliverable,
+// M_jj A_j + |g_j| <= tau_max,j (all joints at their limits at once are not, in the worst configurations).
+TEST(BuiltinLimits, AccelerationLimitsAreWithinTheTorques) {
+  const double kInf = std::numeric_limits<double>::infinity();
+  for (const char* name : {"ur5e", "panda"}) {
+    const LoadedRobot r = loadRobotWithUrdf(name);
+    const Model& m = r.model;
+    const int n = m.dof();
+    MujocoPlant plant(m, r.urdf_text, r.urdf_source, Scene{}, 1e-3);
+    std::mt19937_64 rng(test::seed());
+    Eigen::MatrixXd M(n, n);
+    VectorXd F(n);
+    const VectorXd& A = m.accelerationLimits();
+    const VectorXd& tau = m.effortLimits();
+    ASSERT_TRUE(A.allFinite()) << name << ": every joint has an acceleration limit";
+    ASSERT_TRUE(tau.allFinite()) << name << ": every joint has an effort limit";
+    double coupled = kInf, single = kInf;
+    for (int s = 0; s < test::samples(5000); ++s) {
+      VectorXd q(n);
+      for (int j = 0; j < n; ++j)
+        q[j] = std::uniform_real_distribution<double>(std::max(m.lowerLimits()[j], -M_PI), std::min(m.upperLimits()[j], M_PI))(rng);
+      plant.setState(q, VectorXd::Zero(n));
+      plant.dynamics(M, F);
+      for (int j = 0; j < n; ++j) {
+        coupled = std::min(coupled, (tau[j] - std::abs(F[j])) / M.row(j).cwiseAbs().dot(A));
+        single = std::min(single, (tau[j] - std::abs(F[j])) / (M(j, j) * A[j]));
+      }
+    }
+    std::printf("[ limits   ] %s: torque margin %.3f for all joints at their acceleration limits at once, %.3f for each alone\n",
+                name, coupled, single);
+    if (std::string(name) == "ur5e") EXPECT_GE(coupled, 1.0);
+    EXPECT_GE(single, 1.0) << name;
+  }
+}
+
+}  // namespace
+}  // namespace riskspace

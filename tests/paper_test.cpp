@@ -175,9 +175,12 @@ TEST(Paper, Claim6_ContinuousAccelerationCommand) {
   // bias (fixed witness points, the paper's Eq. 11) must be continuous with both; the exact bias is reported.
   for (const char* shaping : {"paper_cubic", "cubic"}) {
     auto largestChange = [shaping](const char* rate, const char* bias, int* changes) {
+      // The law's own continuity, as the paper claims it: the robot's limits off (a joint that reaches a
+      // velocity or acceleration bound has its acceleration cut at once, which is the saturation's doing,
+      // not the law's: docs/safety.md; across an activation with the limits on: limits_test.cpp).
       const Collector c = run("experiment2.yaml", {{"rates.control", rate}, {"rates.sensing", rate}, {"rates.log", rate},
                                                   {"nominal.orientation_off_while_avoiding", "false"}, {"risk.bias", bias},
-                                                  {"risk.shaping", shaping}});
+                                                  {"risk.shaping", shaping}, {"plant.saturate", "false"}});
       double jump = 0;
       *changes = 0;
       for (size_t i = 1; i < c.samples.size(); ++i) {

@@ -612,3 +612,55 @@ TEST(ScenarioLoad, EveryShippedScenarioLoads) {
 
 }  // namespace
 }  // namespace riskspace
+
+namespace riskspace {
+namespace {
+
+// `robot` as a map: the limits of named joints replaced, another sidecar, and the errors.
+TEST(ScenarioRobot, LimitsAndSidecarCanBeOverriddenWithoutCopyingTheRobot) {
+  const SimulationConfig plain = load(doc({"robot: ur5e", "duration: 1"}));
+  const SimulationConfig c = load(doc({"robot:", "  model: ur5e", "  acceleration_limits: {shoulder_lift_joint: 5, wrist_3_joint: 40}",
+                                       "  velocity_limits: {elbow_joint: 1.5}", "  effort_limits: {shoulder_pan_joint: 100}",
+                                       "duration: 1"}));
+  const int lift = 1, elbow = 2, w3 = 5, pan = 0;
+  EXPECT_EQ(c.model.accelerationLimits()[lift], 5.0);
+  EXPECT_EQ(c.model.accelerationLimits()[w3], 40.0);
+  EXPECT_EQ(c.model.velocityLimits()[elbow], 1.5);
+  EXPECT_EQ(c.model.effortLimits()[pan], 100.0);
+  EXPECT_EQ(c.model.link(c.model.dofLink(lift)).joint.limits.acceleration, 5.0);  // the joint's own limits too
+  // Everything else as the built-in has it, and the MuJoCo plant still has the URDF.
+  EXPECT_EQ(c.model.accelerationLimits()[elbow], plain.model.accelerationLimits()[elbow]);
+  EXPECT_EQ(c.model.velocityLimits()[lift], plain.model.velocityLimits()[lift]);
+  EXPECT_EQ(c.urdf_text, plain.urdf_text);
+  EXPECT_EQ(c.model.numBodies(), plain.model.numBodies());
+
+  expectError(doc({"robot:", "  model: ur5e", "  acceleration_limits: {elbow: 5}", "duration: 1"}),
+              {3, "robot.acceleration_limits", "elbow", "not a joint of the robot; did you mean 'elbow_joint'?"});
+  expectError(doc({"robot:", "  model: ur5e", "  velocity_limits: {elbow_joint: 0}", "duration: 1"}),
+              {3, "robot.velocity_limits.elbow_joint", "0", "must be positive"});
+  expectError(doc({"robot:", "  model: ur5e", "  sidecar: nowhere.yaml", "duration: 1"}),
+              {3, "robot.sidecar", "nowhere.yaml", "no such sidecar file"});
+  expectError(doc({"robot:", "  modl: ur5e", "duration: 1"}), {2, "robot.modl", "modl", "did you mean 'model'?"});
+
+  // Another sidecar: the built-in URDF with two capsules only.
+  const fs::path dir = fs::temp_directory_path() / ("riskspace_sidecar_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "two.riskspace.yaml") << "flange: tool0\n"
+                                               "collision:\n"
+                                               "  upper_arm_link: [{type: capsule, a: [0, 0, 0.138], b: [-0.425, 0, 0.138], radius: 0.06}]\n"
+                                               "  forearm_link: [{type: capsule, a: [0, 0, 0.007], b: [-0.3922, 0, 0.007], radius: 0.045}]\n";
+  const SimulationConfig s = loadScenarioString(doc({"robot: {model: ur5e, sidecar: two.riskspace.yaml}", "duration: 1"}), kSource,
+                                                dir.string());
+  EXPECT_EQ(s.model.numBodies(), 2);
+  EXPECT_EQ(s.urdf_text, plain.urdf_text);
+  try {
+    loadScenarioString(doc({"robot: {model: ur5e_dh, sidecar: two.riskspace.yaml}", "duration: 1"}), kSource, dir.string());
+    ADD_FAILURE() << "a DH table took a sidecar";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a DH table has no sidecar"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace riskspace

@@ -119,6 +119,9 @@ void printSummary(const SimulationSummary& s, const std::string& dir) {
               fmt(s.time_in_region_s.boundary, " s").c_str(), fmt(s.time_in_region_s.outside, " s").c_str(), s.region_transitions);
   std::printf("%-28s %s\n", "time inside the buffer", fmt(s.time_in_buffer_s, " s").c_str());
   std::printf("%-28s %s\n", "max joint acceleration", fmt(s.max_joint_acc_rad_s2, " rad/s^2").c_str());
+  if (!std::isnan(s.max_joint_torque_nm))
+    std::printf("%-28s %s (asked up to %s of the limit; clipped in %ld cycles)\n", "max joint torque",
+                fmt(s.max_joint_torque_nm, " N m").c_str(), formatSignificant(s.max_torque_ratio, 3).c_str(), s.torque_saturated_cycles);
   std::printf("%-28s %ld non-finite, %ld saturated of %ld\n", "commands", s.nonfinite_commands, s.saturated_cycles, s.control_cycles);
   std::printf("%-28s median %s, p99 %s, max %s\n", "cycle time", fmt(s.cycle_time_us_median, " us").c_str(),
               fmt(s.cycle_time_us_p99, " us").c_str(), fmt(s.cycle_time_us_max, " us").c_str());
@@ -237,6 +240,9 @@ void runSweep(const SweepOptions& o) {
       {"time_S_O_s", [](const SimulationSummary& r) { return r.time_in_region_s.outside; }},
       {"region_transitions", [](const SimulationSummary& r) { return static_cast<double>(r.region_transitions); }},
       {"max_joint_acc_rad_s2", [](const SimulationSummary& r) { return r.max_joint_acc_rad_s2; }},
+      {"max_joint_torque_nm", [](const SimulationSummary& r) { return r.max_joint_torque_nm; }},
+      {"max_torque_ratio", [](const SimulationSummary& r) { return r.max_torque_ratio; }},
+      {"torque_saturated_cycles", [](const SimulationSummary& r) { return static_cast<double>(r.torque_saturated_cycles); }},
       {"saturated_cycles", [](const SimulationSummary& r) { return static_cast<double>(r.saturated_cycles); }},
       {"stale_cycles", [](const SimulationSummary& r) { return static_cast<double>(r.stale_cycles); }},
       {"nonfinite_commands", [](const SimulationSummary& r) { return static_cast<double>(r.nonfinite_commands); }},

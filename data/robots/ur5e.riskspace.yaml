@@ -14,6 +14,21 @@
 description: UR5e, 6 dof; capsules replace the URDF's mesh collision geometry
 flange: tool0
 home: [0, -pi/2, pi/2, -pi/2, -pi/2, 0]
+# Joint acceleration limits, rad/s^2. Universal Robots publishes the UR5e's joint torques (size 3 joints,
+# base, shoulder and elbow: 150 N m; size 1 joints, the wrists: 28 N m; the URDF's effort limits) and joint
+# speeds (180 deg/s, the URDF's velocity limits), not joint accelerations. These are derived from the
+# torques and the mass matrix: with A = (15, 15, 15, 25, 25, 25), |M(q) a + g(q)|_j <= tau_max,j for every
+# |a_k| <= A_k, joint by joint, holds at 50000 configurations across the joint ranges with 27 % to spare
+# (the unloaded arm, the URDF's inertials; tests/mujoco_plant_test.cpp checks it on MuJoCo's M and g). With
+# the rated 5 kg payload at the flange only 0.22 A holds: a scenario with a payload sets its own
+# (robot: {model: ur5e, acceleration_limits: {...}}).
+acceleration_limits:
+  shoulder_pan_joint: 15
+  shoulder_lift_joint: 15
+  elbow_joint: 15
+  wrist_1_joint: 25
+  wrist_2_joint: 25
+  wrist_3_joint: 25
 # Self pairs that cannot collide by the UR5e's design, but whose capsules stay within centimetres of each
 # other (the shortest distance over 2000 random configurations is given): checking them would keep the arm
 # in the risk space permanently.

@@ -33,5 +33,8 @@ struct LoadedRobot {
   std::string urdf_source;
 };
 LoadedRobot loadRobotWithUrdf(const std::string& name_or_path);
+/// The same with another sidecar (a file) in place of the robot's own: a built-in URDF robot or a URDF
+/// file. InputError for a DH table (it has no sidecar) or a sidecar that does not load.
+LoadedRobot loadRobotWithSidecar(const std::string& name_or_path, const std::string& sidecar_path);
 
 }  // namespace riskspace

@@ -156,6 +156,12 @@ struct SimulationSummary {
   SafetyCount environment_contact, self_contact, joint_limit;
   long safety_violations = 0;  ///< events of all three kinds
   long mujoco_contact_cycles = 0;  ///< MuJoCo: control cycles with a robot–environment contact
+  /// MuJoCo: the computed torque is clipped at the effort limits (what the motors deliver): cycles in which
+  /// it was, the largest |τ_j| applied [N m], and the largest |τ_j| asked for over τ_max,j (> 1: clipped).
+  /// NaN on the kinematic plant (no torques).
+  long torque_saturated_cycles = 0;
+  double max_joint_torque_nm = std::numeric_limits<double>::quiet_NaN();
+  double max_torque_ratio = std::numeric_limits<double>::quiet_NaN();
   long nonfinite_commands = 0;
   long saturated_cycles = 0;
   long control_cycles = 0;

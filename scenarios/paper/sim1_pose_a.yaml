@@ -10,7 +10,10 @@ robot: ur5e
 initial: {q: [0, -pi/2, pi/2, -pi/2, -pi/2, 0]}
 duration: 1.5
 rates: {control: 20000, command: 200, sensing: 30, log: 1000}
-plant: {type: kinematic, saturate: false}   # the law alone: no joint-velocity saturation
+# The paper's Simulation 1 studies the law itself at 100 Hz bandwidth: its accelerations (about 7000
+# rad/s²) are no motion a motor delivers, so the robot's limits are off here (the law alone, as the paper
+# simulated it; docs/safety.md for what the UR5e's limits make of it).
+plant: {type: kinematic, saturate: false}
 risk:
   cartesian_buffer: 0.1
   shaping: paper_cubic           # φ(r) = r³/3 as in the paper's simulations

@@ -4,13 +4,21 @@
 # The NTU arm's parameters are not published: the UR5e (also 6 dof) stands in for it.
 name: sim2_singular
 description: Simulation 2a, nearly singular J_r at the start
-robot: ur5e
+# The paper's Simulation 2 studies the law itself at a singular (or vanishing) start: its accelerations (up
+# to 1.6e7 rad/s² here, docs/reproduction.md) are no motion a motor delivers. So the UR5e's acceleration
+# limits are lifted and the command is only scaled uniformly into the velocity limits, as the paper's
+# simulations did; with the real limits (drop the robot map and the saturation key) the start is
+# limit-bound instead (docs/safety.md).
+robot:
+  model: ur5e
+  acceleration_limits: {shoulder_pan_joint: .inf, shoulder_lift_joint: .inf, elbow_joint: .inf, wrist_1_joint: .inf,
+                        wrist_2_joint: .inf, wrist_3_joint: .inf}
 initial: {q: [0, -0.3, 0.0, -1.2707963, -1.5707963, 0]}
 duration: 1.5
 rates: {control: 20000, command: 200, sensing: 30, log: 1000}
 plant: {type: kinematic}
 risk: {cartesian_buffer: 0.1, shaping: paper_cubic, self_collision: false, joint_limits: false}
-controller: {type: vic, bandwidth_hz: 100, damping_ratio: 1.0, sigma_threshold: 0.001, boundary_layer: smoothstep, qdot_threshold: 10}
+controller: {type: vic, saturation: uniform, bandwidth_hz: 100, damping_ratio: 1.0, sigma_threshold: 0.001, boundary_layer: smoothstep, qdot_threshold: 10}
 nominal: {type: cartesian_impedance, k_x: 10, b_x: 6.3246, orientation: damping}
 environment:
   - name: ball
