@@ -219,22 +219,30 @@ int protectedDirections(const ThinSvd& svd, double sigma_threshold) {
 // (ws.avoid: held joints at their values, the free ones solving the risk rows for what is left of y) and the
 // nominal part b (ws.task: q̈_o of the free joints, less its component along the risk rows' directions, with
 // the boundary layer: (I − V Ψ Vᵀ) q̈_o). Returns the number of singular values at or above σ_thre.
-int vicParts(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m) {
+int vicParts(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m, bool robot_rows_only = false,
+             bool with_nominal = true) {
   const RiskWorkspace& risk = ws.risk();
   const VicParams& p = ctrl.config().vic;
   const int n = ctrl.dof();
-  ws.Jw.topRows(m) = risk.J.topRows(m);
+  // The rows: every active pair's, or only the robot's own (self pairs and joint limits).
+  int rows = 0;
+  for (int i = 0; i < m; ++i) {
+    if (robot_rows_only &&
+        ctrl.space().pairs()[static_cast<size_t>(risk.active[static_cast<size_t>(i)])].kind == PairKind::Environment)
+      continue;
+    ws.Jw.row(rows) = risk.J.row(i);
+    ws.yw[rows] = ws.y[i] - risk.J.row(i).dot(ws.held);
+    ++rows;
+  }
   for (int j = 0; j < n; ++j) {
     if (ws.free[static_cast<size_t>(j)]) {
-      ws.qdd_o_w[j] = ws.qdd_nominal[j];
+      ws.qdd_o_w[j] = with_nominal ? ws.qdd_nominal[j] : 0.0;
     } else {
-      ws.Jw.col(j).head(m).setZero();
+      ws.Jw.col(j).head(rows).setZero();
       ws.qdd_o_w[j] = 0.0;
     }
   }
-  ws.yw.head(m).noalias() = risk.J.topRows(m) * ws.held;
-  ws.yw.head(m) = ws.y.head(m) - ws.yw.head(m);
-  ws.sns_svd.compute(ws.Jw, m);
+  ws.sns_svd.compute(ws.Jw, rows);
   ws.sns_svd.applyUt(ws.yw, ws.uty);
   const auto V = ws.sns_svd.V();
   const auto sigma = ws.sns_svd.singularValues();
@@ -251,6 +259,29 @@ int vicParts(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m) {
       ws.task[j] = 0.0;
     }
   return protectedDirections(ws.sns_svd, p.sigma_threshold);
+}
+
+// Holds joints at the bounds, one at a time (the worst first), until the avoidance of the chosen rows fits,
+// re-solving it on the free joints each time, as long as no protected direction is lost. True when it fits
+// (ws.avoid then holds it, held joints included).
+bool fitAvoidance(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m, bool robot_rows_only, Command& out, int* held) {
+  std::fill(ws.free.begin(), ws.free.end(), 1);
+  ws.held.setZero();
+  *held = 0;
+  int directions = -1;
+  for (int iter = 0; iter <= ctrl.dof(); ++iter) {
+    const int r = vicParts(ctrl, ws, m, robot_rows_only, false);
+    if (directions < 0) directions = r;
+    if (r < directions) return false;
+    double bound = 0;
+    const int worst = worstViolation(ws.avoid, out, ws.free, &bound);
+    if (worst < 0) return true;
+    if (*held == ctrl.dof()) return false;
+    ws.free[static_cast<size_t>(worst)] = 0;
+    ws.held[worst] = bound;
+    ++*held;
+  }
+  return false;
 }
 
 // Priority-preserving saturation of the virtual impedance law's command (out.qdd within the bounds already
@@ -298,15 +329,31 @@ void priorityVic(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m,
     t.saturated_joints = best_held;
     return;
   }
-  // The avoidance alone does not fit: scale it (all joints free again), leave the task out.
+  // The avoidance does not fit with the task left out either. Then the robot's own rows (self pairs and
+  // joint limits) come first, so that escaping a person never drives the arm into itself or a limit: they
+  // are met (holding joints as needed) or, if even they do not fit, scaled; the environment rows get the
+  // largest share of the whole avoidance a(∅) that fits beside them, along a(∅) − a_R, which leaves the
+  // robot's rows as they are (both meet them).
+  t.task_scale = 0.0;
+  int held_r = 0;
+  if (!fitAvoidance(ctrl, ws, m, /*robot_rows_only=*/true, out, &held_r)) {
+    std::fill(ws.free.begin(), ws.free.end(), 1);
+    ws.held.setZero();
+    vicParts(ctrl, ws, m, true, false);
+    ws.avoid *= largestScale(ws.avoid, out);
+    held_r = 0;
+  }
+  ws.best = ws.avoid;  // a_R, within the bounds
   std::fill(ws.free.begin(), ws.free.end(), 1);
   ws.held.setZero();
-  vicParts(ctrl, ws, m);
-  const double l = largestScale(ws.avoid, out);
-  out.qdd = l * ws.avoid;
-  t.task_scale = 0.0;
-  t.avoidance_scale = l;
-  t.saturated_joints = 0;
+  vicParts(ctrl, ws, m, false, false);  // a(∅): every row, nothing held
+  ws.task = ws.avoid - ws.best;
+  int critical = -1;
+  double bound = 0;
+  const double mu = largestShare(ws.best, ws.task, out, ws.free, &critical, &bound);
+  out.qdd = ws.best + mu * ws.task;
+  t.avoidance_scale = mu;
+  t.saturated_joints = held_r;
 }
 
 // The same order for a law given as avoidance a + nominal b without a way to solve it again (the transpose
