@@ -88,6 +88,8 @@ AvoidanceWorkspace::AvoidanceWorkspace(const AvoidanceController& c)
       task(c.dof()),
       held(c.dof()),
       best(c.dof()),
+      ra(static_cast<Eigen::Index>(c.space().pairs().size())),
+      ra_ref(static_cast<Eigen::Index>(c.space().pairs().size())),
       free(static_cast<size_t>(c.dof()), 1) {}
 
 bool saturateUniformly(Eigen::Ref<Eigen::VectorXd> v, const Eigen::VectorXd& limit) noexcept {
@@ -197,17 +199,6 @@ double largestShare(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Co
   return s;
 }
 
-// The largest λ in [0, 1] with lo <= λ x <= hi (0 when zero itself is outside some joint's bounds).
-double largestScale(const Eigen::VectorXd& x, const Command& c) {
-  double l = 1.0;
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    if (c.qdd_lo[j] > 0 || c.qdd_hi[j] < 0) return 0.0;
-    if (x[j] > 0 && x[j] > c.qdd_hi[j]) l = std::min(l, c.qdd_hi[j] / x[j]);
-    if (x[j] < 0 && x[j] < c.qdd_lo[j]) l = std::min(l, c.qdd_lo[j] / x[j]);
-  }
-  return std::max(0.0, l);
-}
-
 int protectedDirections(const ThinSvd& svd, double sigma_threshold) {
   int r = 0;
   const auto s = svd.singularValues();
@@ -284,6 +275,26 @@ bool fitAvoidance(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m
   return false;
 }
 
+// out.qdd = base + s dir with the largest s in [0, 1] that fits, where each joint that would pass a bound
+// first is held at that bound and s is found again for the others (so that one joint at its limit does not
+// stop all of dir). `base` is within the bounds. Returns s; *held counts the joints held.
+double shareWithHolds(const Eigen::VectorXd& base, const Eigen::VectorXd& dir, AvoidanceWorkspace& ws, Command& out, int* held) {
+  std::fill(ws.free.begin(), ws.free.end(), 1);
+  double s = 1.0, bound = 0;
+  *held = 0;
+  for (Eigen::Index iter = 0; iter < base.size(); ++iter) {
+    int critical = -1;
+    s = largestShare(base, dir, out, ws.free, &critical, &bound);
+    if (s >= 1.0 || critical < 0) break;
+    ws.free[static_cast<size_t>(critical)] = 0;
+    out.qdd[critical] = bound;
+    ++*held;
+  }
+  for (Eigen::Index j = 0; j < base.size(); ++j)
+    if (ws.free[static_cast<size_t>(j)]) out.qdd[j] = base[j] + s * dir[j];
+  return s;
+}
+
 // Priority-preserving saturation of the virtual impedance law's command (out.qdd within the bounds already
 // is left as it is). Saturation in the null space (Flacco, De Luca & Khatib, ICRA 2012): joints that the
 // avoidance or the nominal task would drive past a bound are held at it, one at a time, and the avoidance is
@@ -300,13 +311,27 @@ void priorityVic(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m,
   ws.held.setZero();
   int held = 0, best_held = 0, directions = -1;
   double best_s = -1.0;
+  bool fitted = false, for_task = false;
+  const auto J = ws.risk().J.topRows(m);
   for (int iter = 0; iter <= n; ++iter) {
     const int r = vicParts(ctrl, ws, m);
     if (directions < 0) directions = r;
     if (r < directions) break;  // holding that joint cost the avoidance a direction: keep the best so far
+    if (for_task) {
+      // A joint held for the task's sake must not change what the avoidance does to the risk (in the
+      // boundary layer, too, where the faded directions are not counted as protected).
+      ws.ra.head(m).noalias() = J * ws.avoid;
+      if ((ws.ra.head(m) - ws.ra_ref.head(m)).norm() > 1e-9 * (1.0 + ws.ra_ref.head(m).norm())) break;
+    }
     double bound = 0;
     const int worst = worstViolation(ws.avoid, out, ws.free, &bound);
+    if (worst >= 0 && for_task) break;  // the task's hold pushed the avoidance past another bound
     if (worst < 0) {
+      if (!fitted) {
+        fitted = true;
+        ws.ra_ref.head(m).noalias() = J * ws.avoid;
+      }
+      for_task = true;
       int critical = -1;
       const double s = largestShare(ws.avoid, ws.task, out, ws.free, &critical, &bound);
       if (s > best_s) {
@@ -340,20 +365,20 @@ void priorityVic(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, int m,
     std::fill(ws.free.begin(), ws.free.end(), 1);
     ws.held.setZero();
     vicParts(ctrl, ws, m, true, false);
-    ws.avoid *= largestScale(ws.avoid, out);
-    held_r = 0;
+    ws.task = ws.avoid;
+    ws.best.setZero();
+    shareWithHolds(ws.best, ws.task, ws, out, &held_r);  // the robot's rows as far as they fit
+    ws.avoid = out.qdd;
+    clampInto(ws.avoid, out.qdd_lo, out.qdd_hi);
   }
   ws.best = ws.avoid;  // a_R, within the bounds
   std::fill(ws.free.begin(), ws.free.end(), 1);
   ws.held.setZero();
   vicParts(ctrl, ws, m, false, false);  // a(∅): every row, nothing held
   ws.task = ws.avoid - ws.best;
-  int critical = -1;
-  double bound = 0;
-  const double mu = largestShare(ws.best, ws.task, out, ws.free, &critical, &bound);
-  out.qdd = ws.best + mu * ws.task;
-  t.avoidance_scale = mu;
-  t.saturated_joints = held_r;
+  int held_e = 0;
+  t.avoidance_scale = shareWithHolds(ws.best, ws.task, ws, out, &held_e);
+  t.saturated_joints = held_r + held_e;
 }
 
 // The same order for a law given as avoidance a + nominal b without a way to solve it again (the transpose
@@ -365,26 +390,16 @@ void priorityParts(const Eigen::VectorXd& a, AvoidanceWorkspace& ws, Command& ou
   ws.task = out.qdd - a;
   double bound = 0;
   if (worstViolation(a, out, ws.free, &bound) < 0) {
-    double s = 1.0;
     int held = 0;
-    for (int iter = 0; iter < static_cast<int>(a.size()); ++iter) {
-      int critical = -1;
-      s = largestShare(a, ws.task, out, ws.free, &critical, &bound);
-      if (s >= 1.0 || critical < 0) break;
-      ws.free[static_cast<size_t>(critical)] = 0;
-      out.qdd[critical] = bound;
-      ++held;
-    }
-    for (Eigen::Index j = 0; j < a.size(); ++j)
-      if (ws.free[static_cast<size_t>(j)]) out.qdd[j] = a[j] + s * ws.task[j];
-    t.task_scale = s;
+    t.task_scale = shareWithHolds(a, ws.task, ws, out, &held);
     t.saturated_joints = held;
     return;
   }
-  const double l = largestScale(a, out);
-  out.qdd = l * a;
+  ws.best.setZero();
+  int held = 0;
   t.task_scale = 0.0;
-  t.avoidance_scale = l;
+  t.avoidance_scale = shareWithHolds(ws.best, a, ws, out, &held);
+  t.saturated_joints = held;
 }
 
 }  // namespace

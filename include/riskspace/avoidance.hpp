@@ -205,7 +205,7 @@ struct AvoidanceWorkspace {
   // Priority saturation (scratch).
   ThinSvd sns_svd;
   RowMatrix Jw;
-  Eigen::VectorXd y, yw, uty, qdd_o_w, avoid, task, held, best;
+  Eigen::VectorXd y, yw, uty, qdd_o_w, avoid, task, held, best, ra, ra_ref;
   std::vector<char> free;
   const RiskWorkspace& risk() const noexcept { return vic.risk; }
 };
