@@ -225,7 +225,8 @@ TEST(Limits, JointsNeverPassTheirPositionLimits) {
 }
 
 // A ball thrown at the planar arm faster than its acceleration limits can escape: the avoidance does not fit;
-// it is scaled, not dropped, and what is left still pushes the risk down.
+// it is scaled (joints that reach a bound held at it), not dropped, and what is left still pushes the risk
+// down.
 TEST(Limits, AnAvoidanceThatCannotFitIsScaledNotDropped) {
   const Model m = test::planarArm(Vector3d(3.0, 3.0, 3.0), Vector3d(2.0, 2.0, 2.0));
   Scene scene;
@@ -258,8 +259,9 @@ TEST(Limits, AnAvoidanceThatCannotFitIsScaledNotDropped) {
   EXPECT_LT(cmd.telemetry.avoidance_scale, 1.0);
   EXPECT_LE(cmd.qdd.cwiseAbs().maxCoeff(), 2.0 + 1e-12);
   EXPECT_GT(y.dot(J * cmd.qdd), 0.0);  // the risk acceleration it gets points the way the impedance asks
-  // The same direction as the avoidance the law asks for.
-  EXPECT_GT(cmd.qdd.normalized().dot(a0.normalized()), 0.99);
+  // Nearly the direction the law asks for: the joints that reach a bound are held there and the rest scaled
+  // as little as needed.
+  EXPECT_GT(cmd.qdd.normalized().dot(a0.normalized()), 0.95);
 }
 
 // A ball approaching the moving arm: the pair activates while the limits bind. A continuous command changes
