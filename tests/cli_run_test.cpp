@@ -251,8 +251,8 @@ TEST_F(RunCommand, PlotDrawsTheFiguresWithTheBoundaryLayerShaded) {
   const CliRun r = run("plot " + folder().string() + " -o " + out.string());
   if (r.status != 0 && r.out.find("matplotlib") != std::string::npos) GTEST_SKIP() << "no matplotlib: " << r.out;
   ASSERT_EQ(r.status, 0) << r.out;
-  // Four panels at 7 × 3 in and the stacked overview at 7 × 8 in, 120 dpi.
-  for (const char* f : {"distance.png", "risk.png", "tracking.png", "singular_values.png"})
+  // Six panels at 7 × 3 in and the stacked overview at 7 × 8 in, 120 dpi.
+  for (const char* f : {"distance.png", "self_distance.png", "joint_margin.png", "risk.png", "tracking.png", "singular_values.png"})
     EXPECT_EQ(pngSize(out / f), std::make_pair(840u, 360u)) << f;
   EXPECT_EQ(pngSize(out / "overview.png"), std::make_pair(840u, 960u));
   // The shaded intervals are the run's S_B intervals, read independently from the time series.
@@ -274,7 +274,7 @@ TEST_F(RunCommand, PlotDrawsTheFiguresWithTheBoundaryLayerShaded) {
     EXPECT_DOUBLE_EQ(fig["boundary_layer_intervals_s"][i][0].get<double>(), expect[i].first);
     EXPECT_DOUBLE_EQ(fig["boundary_layer_intervals_s"][i][1].get<double>(), expect[i].second);
   }
-  EXPECT_EQ(fig["figures"].size(), 5u);
+  EXPECT_EQ(fig["figures"].size(), 7u);
 }
 
 TEST(CliPlot, RefusesAFolderThatIsNotARun) {

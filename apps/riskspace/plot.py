@@ -82,6 +82,8 @@ def finite(values):
 
 PANELS = [
     ("distance", "min_distance", "closest distance [m]", False),
+    ("self_distance", "min_self_distance", "robot to itself [m]", False),
+    ("joint_margin", "min_joint_margin", "joint-limit margin [rad]", False),
     ("risk", "r_plus_norm", "‖r₊‖", False),
     ("tracking", "tracking_error", "tracking error [m]", False),
     ("singular_values", "sigma_min", "σ_min of J (floor 1e-16)", True),
@@ -111,6 +113,10 @@ def main():
         if key == "min_distance" and first_run.get("cartesian_buffer_m"):
             ax.axhline(first_run["cartesian_buffer_m"], color="0.4", ls="--", lw=0.8, label="buffer d_C")
             ax.axhline(0.0, color="k", lw=0.6)
+        if key in ("min_self_distance", "min_joint_margin"):
+            ax.axhline(0.0, color="k", lw=0.6)  # contact, the limit
+        if key == "min_joint_margin" and first_run.get("joint_buffer_rad"):
+            ax.axhline(first_run["joint_buffer_rad"], color="0.4", ls="--", lw=0.8, label="buffer d_J")
         if key == "sigma_min" and first_run.get("sigma_threshold"):
             ax.axhline(first_run["sigma_threshold"], color="0.4", ls="--", lw=0.8, label="σ_thre")
         if log:
@@ -119,7 +125,7 @@ def main():
         ax.set_ylabel(ylabel)
         ax.set_title(f"{title}: {ylabel}" + ("  (grey: boundary layer S_B)" if intervals else ""), fontsize=9)
         ax.grid(True, lw=0.3)
-        if len(loaded) > 1 or key in ("min_distance", "sigma_min"):
+        if len(loaded) > 1 or key in ("min_distance", "min_joint_margin", "sigma_min"):
             ax.legend(fontsize=8)
         fig.tight_layout()
         path = os.path.join(out_dir, name + ".png")
@@ -129,7 +135,7 @@ def main():
 
     for name, key, ylabel, log in PANELS:
         figure(name, key, ylabel, log)
-    # All four stacked, as in the paper's figures.
+    # All of them stacked, as in the paper's figures.
     fig, axes = plt.subplots(len(PANELS), 1, figsize=(7, 8), sharex=True)
     for ax, (name, key, ylabel, log) in zip(axes, PANELS):
         shade(ax, intervals)

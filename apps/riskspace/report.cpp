@@ -117,6 +117,8 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   data["summary"] = json::parse(summaryJson(folder.summary));
   data["scenario_yaml"] = folder.scenario_yaml;
   data["cartesian_buffer_m"] = config.risk.cartesian_buffer;
+  data["self_buffer_m"] = config.risk.self_buffer;
+  data["joint_buffer_rad"] = config.risk.joint_buffer;
   data["sigma_threshold"] = config.vic.sigma_threshold;
 
   // Bodies: the robot's (shapes from the model, placed by the logged q), then the environment's.
@@ -239,7 +241,7 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
                     {"pair_distance", pdist}};
   // The risk space's pairs, as run.json lists them (pair_index refers to these).
   json pair_list = json::array();
-  for (const RunInfo::Pair& p : folder.run.pairs) pair_list.push_back({{"name", p.name}, {"kind", p.kind}});
+  for (const RunInfo::Pair& p : folder.run.pairs) pair_list.push_back({{"name", p.name}, {"kind", p.kind}, {"buffer", sig(p.buffer)}});
   data["pairs"] = pair_list;
 
   // Series: every row, or per bucket the rows of the least and the largest closest distance (so that the
@@ -263,7 +265,7 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   json series;
   series["t"] = json::array();
   for (size_t i : srows) series["t"].push_back(sig(t[i]));
-  for (const char* name : {"min_distance", "r_plus_norm", "tracking_error", "sigma_min"}) {
+  for (const char* name : {"min_distance", "min_self_distance", "min_joint_margin", "r_plus_norm", "tracking_error", "sigma_min"}) {
     const std::vector<double>& c = ts[name];
     json v = json::array();
     const bool sigma = std::string(name) == "sigma_min";

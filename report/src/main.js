@@ -64,7 +64,7 @@ class App {
     this.clock = el('span', { class: 'rs-clock' });
     this.info = el('div', { class: 'rs-info' });
     const overlay = el('div', { class: 'rs-overlay rs-top-left' }, el('div', null, this.badge, this.clock), this.info);
-    this.legend = el('div', { class: 'rs-overlay rs-bottom-right rs-colorbar', title: 'pair lines: r₊ of the pair, 0 to the largest of the run' });
+    this.legend = el('div', { class: 'rs-overlay rs-bottom-right rs-colorbar', title: 'pair lines: r = (d̄ − d)/d̄ of the pair: 0 at the buffer\'s edge, 1 at contact' });
     this.toggles = el('div', { class: 'rs-overlay rs-top-right rs-toggles' });
     this.pairList = el('div', { class: 'rs-overlay rs-bottom-left rs-pairlist' });
     this.viewport.append(overlay, this.legend, this.toggles, this.pairList);
@@ -104,8 +104,8 @@ class App {
     if (this.replay) {
       this.buildToggles();
       const ramp = [0, 0.25, 0.5, 0.75, 1].map((x) => cssColor(riskColor(x))).join(', ');
-      this.legend.append(el('span', null, 'pair r₊ 0'), el('span', { class: 'rs-ramp', style: `background: linear-gradient(to right, ${ramp})` }),
-        el('span', null, `${formatNumber(this.replay.riskMax, 3)} (run max)`));
+      this.legend.append(el('span', null, 'pair: buffer edge'), el('span', { class: 'rs-ramp', style: `background: linear-gradient(to right, ${ramp})` }),
+        el('span', null, 'contact'));
     }
 
     this.plots = new Plots(plotsBox, data, (t) => { this.pause(); this.setTime(t); });
@@ -215,14 +215,15 @@ class App {
       for (let p = off[k]; p < off[k + 1]; ++p) {
         const index = f.pair_index ? f.pair_index[p] : -1;
         const pair = (this.data.pairs || [])[index] || {};
-        rows.push({ r: f.pair_data[7 * p + 6], d: f.pair_distance ? f.pair_distance[p] : null, name: pair.name || `pair ${index}`, kind: pair.kind || '' });
+        const d = f.pair_distance ? f.pair_distance[p] : null;
+        const ratio = Number.isFinite(pair.buffer) && pair.buffer > 0 && Number.isFinite(d) ? (pair.buffer - d) / pair.buffer : f.pair_data[7 * p + 6];
+        rows.push({ r: f.pair_data[7 * p + 6], ratio, d, name: pair.name || `pair ${index}`, kind: pair.kind || '' });
       }
     }
     rows.sort((a, b) => b.r - a.r);
-    const rMax = this.replay ? this.replay.riskMax : 0;
     const shown = rows.slice(0, MAX_PAIR_ROWS);
     const body = el('tbody', null, ...shown.map((row) => el('tr', { 'data-pair': row.name },
-      el('td', null, el('span', { class: 'rs-dot', style: `background: ${cssColor(riskColor(rMax > 0 ? row.r / rMax : 0))}` })),
+      el('td', null, el('span', { class: 'rs-dot', style: `background: ${cssColor(riskColor(row.ratio))}` })),
       el('td', { class: 'rs-pair-name' }, row.name),
       el('td', { class: 'rs-num' }, finite(row.d) ? row.d.toFixed(3) : '—'),
       el('td', { class: 'rs-num' }, formatNumber(row.r, 3)))));

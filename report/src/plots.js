@@ -1,4 +1,5 @@
-// The time-series plots (uPlot): closest distance, ‖r₊‖, tracking error and σ_min against time, the
+// The time-series plots (uPlot): closest distances (to the environment and of the robot to itself), the
+// joint-limit margin, ‖r₊‖, tracking error and σ_min against time, the
 // boundary-layer intervals shaded, a cursor at the replay time, x zoom shared by all plots, and a click
 // that moves the replay to the time clicked.
 import uPlot from 'uplot';
@@ -9,6 +10,7 @@ const GRID = 'rgba(255,255,255,0.07)';
 const LAYER_FILL = 'rgba(255,150,40,0.16)';
 const Y_AXIS_SIZE = 64;
 const LOG_DECADES = 12;
+const PLOT_HEIGHT = 132;  // [px] five plots beside the replay fit a 1000 px tall window
 
 function finiteOrNull(v) {
   return typeof v === 'number' && Number.isFinite(v) ? v : null;
@@ -16,11 +18,20 @@ function finiteOrNull(v) {
 
 function specs(data) {
   const dC = finiteOrNull(data.cartesian_buffer_m);
+  const dS = finiteOrNull(data.self_buffer_m);
+  const dJ = finiteOrNull(data.joint_buffer_rad);
   const sThre = finiteOrNull(data.sigma_threshold);
+  const lines = (...ls) => ls.filter((l) => l.value !== null);
   return [
     {
       name: 'min_distance', title: 'Closest distance', unit: 'm', stroke: '#4fc3f7',
-      lines: dC === null ? [] : [{ label: 'd_C (buffer)', value: dC, stroke: '#ffb74d' }],
+      more: [{ name: 'min_self_distance', title: 'to itself', stroke: '#f06292' }],
+      lines: lines({ label: 'd_C (buffer)', value: dC, stroke: '#ffb74d' }, { label: 'self buffer', value: dS, stroke: '#f8bbd0' },
+        { label: 'contact', value: 0, stroke: '#e53935' }),
+    },
+    {
+      name: 'min_joint_margin', title: 'Joint-limit margin', unit: 'rad', stroke: '#fff176',
+      lines: lines({ label: 'd_J (buffer)', value: dJ, stroke: '#ffb74d' }, { label: 'limit', value: 0, stroke: '#e53935' }),
     },
     { name: 'r_plus_norm', title: '‖r₊‖', unit: '', stroke: '#ef5350', lines: [] },
     { name: 'tracking_error', title: 'Tracking error', unit: 'm', stroke: '#81c784', lines: [] },
@@ -41,13 +52,15 @@ function linearTicks(u, vals, axis, space, incr) {
   return vals.map((v) => v.toFixed(decimals));
 }
 
-// Tick labels of a log axis: every decade, or every 2nd / 3rd one when there are many.
+// Tick labels of a log axis: every decade, or every 2nd / 3rd one when there are many (counted from the
+// lowest labelled decade; when uPlot already spaced its ticks several decades apart, every one of them).
 function logTicks(u, vals) {
-  const decades = vals.filter((v) => v > 0).map((v) => Math.round(Math.log10(v)));
   const exact = vals.map((v) => v > 0 && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-6);
-  const span = decades.length ? Math.max(...decades) - Math.min(...decades) : 0;
-  const every = span > 12 ? 3 : span > 6 ? 2 : 1;
-  return vals.map((v, i) => (exact[i] && Math.round(Math.log10(v)) % every === 0 ? `1e${Math.round(Math.log10(v))}` : ''));
+  const decades = vals.filter((v, i) => exact[i]).map((v) => Math.round(Math.log10(v))).sort((a, b) => a - b);
+  const span = decades.length ? decades[decades.length - 1] - decades[0] : 0;
+  const step = decades.length > 1 ? decades[1] - decades[0] : 1;
+  const every = step > 1 ? 1 : span > 12 ? 3 : span > 6 ? 2 : 1;
+  return vals.map((v, i) => (exact[i] && (Math.round(Math.log10(v)) - decades[0]) % every === 0 ? `1e${Math.round(Math.log10(v))}` : ''));
 }
 
 function fmt(v, unit) {
@@ -103,6 +116,12 @@ export class Plots {
         { label: 't', value: (u, v) => (v === null || v === undefined ? '—' : `${v.toFixed(3)} s`) },
         { label: spec.title, stroke: spec.stroke, width: 1.5, spanGaps: false, points: { show: false }, value: (u, v) => fmt(v, spec.unit) },
       ];
+      for (const more of spec.more || []) {
+        let ym = (series[more.name] || []).map(finiteOrNull);
+        if (ym.length !== t.length) ym = t.map((_, i) => (i < ym.length ? ym[i] : null));
+        cols.push(ym);
+        seriesOpts.push({ label: more.title, stroke: more.stroke, width: 1.5, spanGaps: false, points: { show: false }, value: (u, v) => fmt(v, spec.unit) });
+      }
       for (const line of spec.lines) {
         if (log && !(line.value > 0)) continue;
         cols.push(t.map(() => line.value));
@@ -115,7 +134,7 @@ export class Plots {
       const opts = {
         title: spec.unit ? `${spec.title} [${spec.unit}]` : spec.title,
         width: this.width(),
-        height: 170,
+        height: PLOT_HEIGHT,
         pxAlign: 0,
         scales: { x: { time: false }, y: log ? { distr: 3, log: 10, auto: false, range: () => logRange } : { auto: true } },
         series: seriesOpts,
@@ -148,7 +167,7 @@ export class Plots {
         const w = this.width();
         if (w === last) return;
         last = w;
-        for (const u of Object.values(this.plots)) u.setSize({ width: w, height: 170 });
+        for (const u of Object.values(this.plots)) u.setSize({ width: w, height: PLOT_HEIGHT });
       });
       this.observer.observe(container);
     }

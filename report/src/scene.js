@@ -215,11 +215,9 @@ export class Replay {
       this.layers.pairs.add(m);
     }
     this.pairCount = 0;
-    // Pairs are coloured by r₊ relative to the largest r₊ of any pair in the run (the legend says which).
-    const pd = this.frames.pair_data || [];
-    let rMax = 0;
-    for (let o = 6; o < pd.length; o += 7) if (Number.isFinite(pd[o])) rMax = Math.max(rMax, pd[o]);
-    this.riskMax = rMax;
+    // Pairs are coloured on an absolute scale: by r = (d̄ − d)/d̄, 0 at the buffer's edge, 1 at contact (and
+    // beyond: penetration is always the alarm colour), whatever the run's largest risk.
+    this.pairBuffers = (data.pairs || []).map((p) => (Number.isFinite(p.buffer) && p.buffer > 0 ? p.buffer : null));
 
     this.buildGrid();
 
@@ -291,6 +289,16 @@ export class Replay {
     this.dirty = true;
   }
 
+  /** r = (d̄ − d)/d̄ of pair sample p (its risk before shaping: 1 at contact), or r₊ when unknown. */
+  pairRatio(p) {
+    const f = this.frames;
+    const index = f.pair_index ? f.pair_index[p] : -1;
+    const buffer = index >= 0 ? this.pairBuffers[index] : null;
+    const d = f.pair_distance ? f.pair_distance[p] : null;
+    if (buffer !== null && buffer !== undefined && Number.isFinite(d)) return (buffer - d) / buffer;
+    return f.pair_data[7 * p + 6];
+  }
+
   updatePairs(k) {
     const off = this.frames.pair_offsets;
     const pd = this.frames.pair_data;
@@ -300,7 +308,7 @@ export class Replay {
         const o = p * 7;
         _a.set(pd[o], pd[o + 1], pd[o + 2]);
         _b.set(pd[o + 3], pd[o + 4], pd[o + 5]);
-        const [r, g, b] = riskColor(this.riskMax > 0 ? pd[o + 6] / this.riskMax : 0);
+        const [r, g, b] = riskColor(this.pairRatio(p));
         _c.setRGB(r, g, b);
         _d.subVectors(_b, _a);
         const len = _d.length();

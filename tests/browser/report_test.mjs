@@ -167,7 +167,7 @@ try {
   for (let i = 0; i < after.pixels.length; ++i) if (Math.abs(after.pixels[i] - before.pixels[i]) > 8) ++changed;
   check(changed > 500, 'moving the slider changes the drawn pose', `${changed} colour channels changed`);
   const names = Object.keys(after.cursor);
-  check(names.length === 4, 'four plots', names.join(', '));
+  check(names.length === 5 && names.includes('min_joint_margin'), 'five plots (distances, joint margin, ‖r₊‖, tracking error, σ_min)', names.join(', '));
   const ticks = await page.evaluate(() => Object.fromEntries(Object.entries(window.riskspaceReport.plots).map(([n, u]) => [n, (u.axes[1]._values || []).filter((v) => v !== '')])));
   // ... that read back as evenly spaced values on the linear axes (no "0, 0, 0", no "0.20, 0.23, 0.25").
   const even = (v) => {
@@ -223,6 +223,21 @@ try {
   const near = (a, b, tol) => Number.isFinite(a) && Number.isFinite(b) && Math.abs(a - b) <= tol;
   check(near(extremes.min_distance.min, summary.min_distance_m, 1e-4), 'the distance plot\'s minimum is summary.json\'s min_distance_m',
     `${extremes.min_distance.min} vs ${summary.min_distance_m} (${extremes.min_distance.n} points)`);
+  // The same plot's second series is the robot's distance to itself; the margin plot the joint-limit margin.
+  const more = await page.evaluate(() => {
+    const u = window.riskspaceReport.plots.min_distance;
+    const m = window.riskspaceReport.plots.min_joint_margin;
+    const fin = (a) => a.filter((v) => v !== null && Number.isFinite(v));
+    return { self: Math.min(...fin(u.data[2])), label: u.series[2].label, margin: Math.min(...fin(m.data[1])) };
+  });
+  if (summary.min_self_distance_m !== null && summary.min_self_distance_m !== undefined) {
+    check(more.label === 'to itself' && near(more.self, summary.min_self_distance_m, 1e-4), 'the distance plot shows the robot\'s distance to itself, its minimum summary.json\'s',
+      `${more.label}: ${more.self} vs ${summary.min_self_distance_m}`);
+  }
+  if (summary.min_joint_limit_margin_rad !== null && summary.min_joint_limit_margin_rad !== undefined) {
+    check(near(more.margin, summary.min_joint_limit_margin_rad, 1e-4), 'the joint-margin plot\'s minimum is summary.json\'s min_joint_limit_margin_rad',
+      `${more.margin} vs ${summary.min_joint_limit_margin_rad}`);
+  }
   // summary.json's max_risk_norm is over every control cycle, the plot over the logged rows
   // (timeseries.csv, at the command rate): the plot's maximum is the log's, and at most the summary's.
   const log = readCsv(join(dirname(resolve(summaryArg)), 'timeseries.csv'));
@@ -326,7 +341,7 @@ try {
         cursorOk: Math.abs(cursor - u.valToPos(t, 'x')) < 1.5, summaryRows: document.querySelectorAll('.rs-summary tbody tr').length,
       };
     });
-    check(noGl.ready === '1' && noGl.replay === null && /3D view unavailable/.test(noGl.message) && noGl.plots === 4 && noGl.timeOk &&
+    check(noGl.ready === '1' && noGl.replay === null && /3D view unavailable/.test(noGl.message) && noGl.plots === 5 && noGl.timeOk &&
           noGl.cursorOk && noGl.summaryRows === leaves.length && pageErrors.length === 0,
     'without WebGL the page says so and the plots, their cursor and the summary still work',
     `${noGl.message}; ${noGl.plots} plots, cursor ${noGl.cursorOk ? 'follows' : 'does not follow'}, ${noGl.summaryRows} summary rows, ${pageErrors.length} page errors`);
