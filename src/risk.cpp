@@ -100,6 +100,8 @@ RiskSpace::RiskSpace(const Model& model, const Scene& scene, const RiskOptions& 
   }
   for (size_t i = 0; i < scene_.bodies.size(); ++i) {
     const auto& eb = scene_.bodies[i];
+    if (!(eb.buffer >= 0) || !std::isfinite(eb.buffer))
+      throw InputError("scene", 0, "body '" + eb.name + "' buffer", formatNumber(eb.buffer), "must be positive (0: the risk options' cartesian_buffer)");
     if (eb.name.empty()) throw InputError("scene", 0, "body " + std::to_string(i), "", "an environment body needs a name");
     if (scene_.bodyIndex(eb.name) != static_cast<int>(i))
       throw InputError("scene", 0, "body '" + eb.name + "'", eb.name, "two environment bodies have this name");
@@ -190,7 +192,7 @@ RiskSpace::RiskSpace(const Model& model, const Scene& scene, const RiskOptions& 
       p.kind = PairKind::Environment;
       p.body_a = i;
       p.body_b = e;
-      p.buffer = options_.cartesian_buffer;
+      p.buffer = eb.buffer > 0 ? eb.buffer : options_.cartesian_buffer;
       p.name = rb.name + " | " + eb.name;
       pairs_.push_back(p);
     }

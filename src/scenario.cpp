@@ -397,7 +397,7 @@ void segmentRadii(const YamlField& f, HumanBodyOptions& body) {
 }
 
 void humanEntry(const YamlField& b, const std::string& name, const std::string& base_dir, SimulationConfig& c) {
-  b.checkKeys({"name", "human"});
+  b.checkKeys({"name", "human", "buffer"});
   const YamlField h = b["human"];
   h.requireMap();
   h.checkKeys({"file", "format", "frame_rate", "length_scale", "sensor", "time_offset", "time_scale", "end", "prediction", "horizon", "measurement_noise", "velocity_noise",
@@ -463,6 +463,8 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
     if (c.scene.bodyIndex(body) >= 0) b["name"].failValue(name, "two environment bodies have the name " + body);
   }
   HumanBodies hb = addPersonToScene(c.scene, name, track);
+  if (b.has("buffer"))
+    for (int body : hb.bodies) c.scene.bodies[static_cast<size_t>(body)].buffer = positive(b["buffer"]);
   for (size_t i = 0; i < hb.bodies.size(); ++i) {
     BodyScript s;
     s.human = static_cast<int>(c.humans.size());
@@ -476,7 +478,7 @@ void environment(const YamlField& f, SimulationConfig& c, const std::string& bas
   for (size_t i = 0; i < f.size(); ++i) {
     const YamlField b = f.at(i);
     b.requireMap();
-    b.checkKeys({"name", "shape", "pose", "fixed", "motion", "appear_at", "disappear_at", "human"});
+    b.checkKeys({"name", "shape", "pose", "fixed", "motion", "appear_at", "disappear_at", "human", "buffer"});
     if (b.has("human")) {
       const std::string name = b["name"].asString();
       for (const EnvironmentBody& e : c.scene.bodies)
@@ -490,6 +492,7 @@ void environment(const YamlField& f, SimulationConfig& c, const std::string& bas
     eb.shape = shape(b["shape"]);
     if (b.has("pose")) eb.pose = detail::parsePose(b["pose"]);
     if (b.has("fixed")) eb.fixed = b["fixed"].asBool();
+    if (b.has("buffer")) eb.buffer = positive(b["buffer"]);
     BodyScript s;
     if (b.has("motion")) {
       const YamlField mf = b["motion"];

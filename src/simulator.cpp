@@ -297,7 +297,8 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
           if (base_body && !moving[static_cast<size_t>(e)]) continue;
           const double d = distance(a, environmentWorldShape(space, truth, e)).distance;
           min_env = std::min(min_env, d);
-          in_buffer |= d < c.risk.cartesian_buffer;
+          in_buffer |= d < (c.scene.bodies[static_cast<size_t>(e)].buffer > 0 ? c.scene.bodies[static_cast<size_t>(e)].buffer
+                                                                             : c.risk.cartesian_buffer);
         }
       }
       for (const RiskPair& p : space.pairs())

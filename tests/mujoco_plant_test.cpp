@@ -510,7 +510,9 @@ TEST(BuiltinLimits, AccelerationLimitsAreWithinTheTorques) {
     }
     std::printf("[ limits   ] %s: torque margin %.3f for all joints at their acceleration limits at once, %.3f for each alone\n",
                 name, coupled, single);
-    if (std::string(name) == "ur5e") EXPECT_GE(coupled, 1.0);
+    if (std::string(name) == "ur5e") {
+      EXPECT_GE(coupled, 1.0);
+    }
     EXPECT_GE(single, 1.0) << name;
   }
 }

@@ -664,3 +664,34 @@ TEST(ScenarioRobot, LimitsAndSidecarCanBeOverriddenWithoutCopyingTheRobot) {
 
 }  // namespace
 }  // namespace riskspace
+
+namespace riskspace {
+namespace {
+
+// Per-body buffers: a table gets a smaller d̄ than the person beside it; the pairs and the run say so.
+TEST(ScenarioBuffers, EachBodyCanHaveItsOwnBuffer) {
+  const SimulationConfig c = load(doc({"robot: ur5e", "duration: 0.05", "risk: {cartesian_buffer: 0.3}", "environment:",
+                                       "  - {name: table, shape: {type: box, size: [1, 1, 0.1]}, pose: {xyz: [0.6, 0, -0.2]}, fixed: true, buffer: 0.05}",
+                                       "  - {name: ball, shape: {type: sphere, radius: 0.05}, pose: {xyz: [0.5, 0.3, 0.5]}}"}));
+  EXPECT_EQ(c.scene.bodies[0].buffer, 0.05);
+  EXPECT_EQ(c.scene.bodies[1].buffer, 0.0);  // the default: d_C
+  const RiskSpace space(c.model, c.scene, c.risk);
+  int table = 0, ball = 0;
+  for (const RiskPair& p : space.pairs()) {
+    if (p.kind != PairKind::Environment) continue;
+    if (p.body_b == 0) {
+      EXPECT_EQ(p.buffer, 0.05) << p.name;
+      ++table;
+    } else {
+      EXPECT_EQ(p.buffer, 0.3) << p.name;
+      ++ball;
+    }
+  }
+  EXPECT_GT(table, 0);
+  EXPECT_GT(ball, 0);
+  expectError(doc({"robot: ur5e", "duration: 1", "environment:", "  - {name: ball, shape: {type: sphere, radius: 0.05}, buffer: -1}"}),
+              {4, "environment[0].buffer", "-1", "must be positive"});
+}
+
+}  // namespace
+}  // namespace riskspace

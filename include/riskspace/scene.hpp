@@ -24,6 +24,9 @@ struct EnvironmentBody {
   /// A fixture never moves (tables, walls). Fixtures that overlap the robot at its zero or home pose are
   /// excluded from the risk space (the robot stands on its table); moving bodies never are.
   bool fixed = false;
+  /// [m] the buffer d̄ of this body's pairs with the robot; 0: the risk space's `cartesian_buffer` (d_C). A
+  /// table under the robot wants less than a person.
+  double buffer = 0.0;
 };
 
 struct Scene {
