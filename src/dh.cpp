@@ -44,7 +44,7 @@ Model loadDhYamlString(const std::string& yaml, const std::string& source) {
   const YamlField root = YamlField::parse(yaml, source);
   root.requireMap();
   root.checkKeys({"name", "description", "convention", "base_link", "joints", "flange", "home", "base",
-                  "collision", "locked_joints", "acceleration_limits", "disable_collisions"});
+                  "collision", "locked_joints", "acceleration_limits", "jerk_limits", "disable_collisions"});
   const std::string name = root.has("name") ? root["name"].asString() : "robot";
   const YamlField conv = root["convention"];
   const std::string convention = conv.asString();

@@ -41,16 +41,24 @@ Model Model::withBase(const Eigen::Isometry3d& world_T_root) const {
 
 Model Model::withLimit(int dof, Limit which, double value, const std::string& source) const {
   const std::string src = source.empty() ? source_ : source;
-  const char* what = which == Limit::Velocity ? "velocity limit" : which == Limit::Acceleration ? "acceleration limit" : "effort limit";
+  const char* what = which == Limit::Velocity       ? "velocity limit"
+                     : which == Limit::Acceleration ? "acceleration limit"
+                     : which == Limit::Effort       ? "effort limit"
+                                                    : "jerk limit";
   if (dof < 0 || dof >= dof_) throw InputError(src, 0, what, std::to_string(dof), "no such dof (the model has " + std::to_string(dof_) + ")");
   if (!(value > 0)) throw InputError(src, 0, dof_names_[static_cast<size_t>(dof)] + " " + what, formatNumber(value), "must be positive (.inf: unknown)");
   Model m = *this;
-  Eigen::VectorXd& v = which == Limit::Velocity ? m.velocity_ : which == Limit::Acceleration ? m.acceleration_ : m.effort_;
+  Eigen::VectorXd& v = which == Limit::Velocity       ? m.velocity_
+                       : which == Limit::Acceleration ? m.acceleration_
+                       : which == Limit::Effort       ? m.effort_
+                                                      : m.jerk_;
   v[dof] = value;
   for (Link& l : m.links_)
     if (l.joint.dof == dof) {
-      double& field = which == Limit::Velocity ? l.joint.limits.velocity
-                      : which == Limit::Acceleration ? l.joint.limits.acceleration : l.joint.limits.effort;
+      double& field = which == Limit::Velocity       ? l.joint.limits.velocity
+                      : which == Limit::Acceleration ? l.joint.limits.acceleration
+                      : which == Limit::Effort       ? l.joint.limits.effort
+                                                     : l.joint.limits.jerk;
       field = value;
     }
   return m;
@@ -80,6 +88,8 @@ void ModelBuilder::setBodies(const std::string& link_name, std::vector<Collision
   }
   throw InputError(source_, 0, "collision", link_name, "no link with this name");
 }
+
+void ModelBuilder::setJerkLimit(const std::string& joint_name, double limit) { jerk_limits_.emplace_back(joint_name, limit); }
 
 void ModelBuilder::setAccelerationLimit(const std::string& joint_name, double limit) {
   acc_limits_.emplace_back(joint_name, limit);
@@ -310,6 +320,12 @@ Model ModelBuilder::build() const {
     if (!(limit > 0)) throw InputError(src, 0, "acceleration_limits " + jname, fmt(limit), "must be positive");
     l->joint.limits.acceleration = limit;
   }
+  for (const auto& [jname, limit] : jerk_limits_) {
+    Link* l = findJoint(jname);
+    if (!l) throw InputError(src, 0, "jerk_limits", jname, "no joint with this name");
+    if (!(limit > 0)) throw InputError(src, 0, "jerk_limits " + jname, fmt(limit), "must be positive");
+    l->joint.limits.jerk = limit;
+  }
 
   // Locked joints become fixed; their mimics too.
   for (const auto& [jname, value] : locks_) {
@@ -367,6 +383,7 @@ Model ModelBuilder::build() const {
   m.velocity_.resize(n);
   m.acceleration_.resize(n);
   m.effort_.resize(n);
+  m.jerk_.resize(n);
   m.has_position_.assign(static_cast<size_t>(n), 0);
   for (int i = 0; i < nl; ++i) {
     const Link& l = m.links_[static_cast<size_t>(i)];
@@ -381,6 +398,7 @@ Model ModelBuilder::build() const {
       m.velocity_[d] = lim.velocity;
       m.acceleration_[d] = lim.acceleration;
       m.effort_[d] = lim.effort;
+      m.jerk_[d] = lim.jerk;
     }
   }
 

@@ -92,6 +92,13 @@ std::set<std::string> applyRobotOptions(ModelBuilder& builder, const YamlField& 
       builder.setAccelerationLimit(key, positive(acc[key]));
     }
   }
+  if (root.has("jerk_limits")) {
+    const YamlField jerk = root["jerk_limits"];
+    for (const auto& key : jerk.keys()) {
+      if (!builder.hasJoint(key)) jerk[key].failValue(key, "no joint with this name");
+      builder.setJerkLimit(key, positive(jerk[key]));
+    }
+  }
   if (root.has("home")) {
     const YamlField home = root["home"];
     if (home.isSequence()) {
@@ -133,7 +140,7 @@ std::set<std::string> applySidecar(ModelBuilder& builder, const std::string& tex
   const YamlField root = YamlField::parse(text, source);
   if (!root.node() || root.node().IsNull()) return {};
   root.requireMap();
-  root.checkKeys({"description", "flange", "home", "locked_joints", "acceleration_limits", "collision", "base",
+  root.checkKeys({"description", "flange", "home", "locked_joints", "acceleration_limits", "jerk_limits", "collision", "base",
                   "disable_collisions"});
   return applyRobotOptions(builder, root, true);
 }

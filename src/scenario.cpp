@@ -536,7 +536,7 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
   // sidecar and limits to override.
   {
     const YamlField rf = root["robot"];
-    if (rf.isMap()) rf.checkKeys({"model", "sidecar", "acceleration_limits", "velocity_limits", "effort_limits"});
+    if (rf.isMap()) rf.checkKeys({"model", "sidecar", "acceleration_limits", "velocity_limits", "effort_limits", "jerk_limits"});
     const YamlField mf = rf.isMap() ? rf["model"] : rf;
     std::string spec = mf.asString();
     bool builtin = false;
@@ -559,7 +559,8 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
     c.urdf_source = std::move(r.urdf_source);
     if (rf.isMap()) {
       for (const auto& [key, which] : {std::pair{"acceleration_limits", Model::Limit::Acceleration},
-                                       std::pair{"velocity_limits", Model::Limit::Velocity}, std::pair{"effort_limits", Model::Limit::Effort}}) {
+                                       std::pair{"velocity_limits", Model::Limit::Velocity}, std::pair{"effort_limits", Model::Limit::Effort},
+                                       std::pair{"jerk_limits", Model::Limit::Jerk}}) {
         if (!rf.has(key)) continue;
         const YamlField lf = rf[key];
         lf.requireMap();

@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "riskspace/errors.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/model.hpp"
+#include "riskspace/robots.hpp"
 
 namespace riskspace {
 namespace {
@@ -189,6 +191,29 @@ TEST(ModelBuilderErrors, LockOutsideLimits) {
   b.addLink(l);
   b.lockJoint("slide", 0.05);
   EXPECT_NE(errorOf(b).find("outside the joint's limits"), std::string::npos) << errorOf(b);
+}
+
+}  // namespace
+}  // namespace riskspace
+
+namespace riskspace {
+namespace {
+
+// The built-in Panda carries Franka's published jerk limits from its sidecar; withLimit replaces one.
+TEST(ModelLimits, ThePandaCarriesFrankasJerkLimits) {
+  const Model m = loadBuiltinRobot("panda");
+  ASSERT_EQ(m.dof(), 7);
+  const double jerk[7] = {7500, 3750, 5000, 6250, 7500, 10000, 10000};
+  for (int d = 0; d < 7; ++d) EXPECT_EQ(m.jerkLimits()[d], jerk[d]) << m.dofNames()[static_cast<size_t>(d)];
+  EXPECT_EQ(m.accelerationLimits()[1], 7.5);
+  const Model softer = m.withLimit(1, Model::Limit::Jerk, 1000.0);
+  EXPECT_EQ(softer.jerkLimits()[1], 1000.0);
+  EXPECT_EQ(softer.link(softer.dofLink(1)).joint.limits.jerk, 1000.0);
+  EXPECT_EQ(softer.jerkLimits()[0], 7500.0);
+  EXPECT_THROW(m.withLimit(1, Model::Limit::Jerk, 0.0), InputError);
+  EXPECT_THROW(m.withLimit(9, Model::Limit::Acceleration, 1.0), InputError);
+  // The UR5e publishes none.
+  EXPECT_EQ(loadBuiltinRobot("ur5e").jerkLimits()[0], std::numeric_limits<double>::infinity());
 }
 
 }  // namespace

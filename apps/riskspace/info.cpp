@@ -136,6 +136,7 @@ json modelJson(const Model& model) {
         jj["upper"] = jt.limits.has_position ? number(jt.limits.upper) : json(nullptr);
         jj["velocity"] = number(jt.limits.velocity);
         jj["acceleration"] = number(jt.limits.acceleration);
+        jj["jerk"] = number(jt.limits.jerk);
         jj["effort"] = number(jt.limits.effort);
         jj["mimic"] = jt.mimic.empty() ? json(nullptr)
                                        : json{{"joint", jt.mimic}, {"multiplier", jt.multiplier}, {"offset", jt.offset}};

@@ -17,3 +17,13 @@ acceleration_limits:
   panda_joint5: 15
   panda_joint6: 20
   panda_joint7: 20
+# Joint jerk limits from the same documentation, rad/s^3 (carried with the model for drivers; the
+# saturation does not enforce them yet).
+jerk_limits:
+  panda_joint1: 7500
+  panda_joint2: 3750
+  panda_joint3: 5000
+  panda_joint4: 6250
+  panda_joint5: 7500
+  panda_joint6: 10000
+  panda_joint7: 10000

@@ -47,6 +47,7 @@ struct JointLimits {
   double velocity = std::numeric_limits<double>::infinity();      ///< rad/s or m/s
   double acceleration = std::numeric_limits<double>::infinity();  ///< rad/s^2 or m/s^2
   double effort = std::numeric_limits<double>::infinity();        ///< N m or N
+  double jerk = std::numeric_limits<double>::infinity();          ///< rad/s^3 or m/s^3
 };
 
 /// Facts about a joint that the kinematics uses to take shortcuts; computed by the builder.
@@ -146,8 +147,8 @@ class Model {
   /// A copy of this model placed at `world_T_root`.
   Model withBase(const Eigen::Isometry3d& world_T_root) const;
   /// Which limit withLimit() replaces.
-  enum class Limit { Velocity, Acceleration, Effort };
-  /// A copy with one dof's velocity [rad/s, m/s], acceleration [rad/s², m/s²] or effort [N m, N] limit
+  enum class Limit { Velocity, Acceleration, Effort, Jerk };
+  /// A copy with one dof's velocity [rad/s, m/s], acceleration [rad/s², m/s²], effort [N m, N] or jerk limit
   /// replaced (its joint's limits too; joints that mimic it follow). InputError (naming `source`) for a
   /// dof out of range or a limit that is not positive (infinity: unknown).
   Model withLimit(int dof, Limit which, double value, const std::string& source = "") const;
@@ -158,6 +159,9 @@ class Model {
   const Eigen::VectorXd& velocityLimits() const noexcept { return velocity_; }
   const Eigen::VectorXd& accelerationLimits() const noexcept { return acceleration_; }
   const Eigen::VectorXd& effortLimits() const noexcept { return effort_; }
+  /// Jerk limits where the robot's maker publishes them (Franka); carried for drivers, not yet enforced
+  /// by the saturation.
+  const Eigen::VectorXd& jerkLimits() const noexcept { return jerk_; }
   /// True for dofs with position limits (not continuous).
   bool hasPositionLimits(int dof) const { return has_position_[static_cast<size_t>(dof)] != 0; }
   /// A named rest configuration ("home"); inside the limits.
@@ -191,7 +195,7 @@ class Model {
   std::vector<SupportJoint> support_joints_;
   int flange_ = 0;
   Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
-  Eigen::VectorXd lower_, upper_, velocity_, acceleration_, effort_, home_;
+  Eigen::VectorXd lower_, upper_, velocity_, acceleration_, effort_, jerk_, home_;
   std::vector<char> has_position_;
   std::vector<std::string> warnings_;
   std::vector<DisabledPair> disabled_;
@@ -214,6 +218,7 @@ class ModelBuilder {
   /// Replaces all collision bodies of a link.
   void setBodies(const std::string& link_name, std::vector<CollisionBody> bodies);
   void setAccelerationLimit(const std::string& joint_name, double limit);
+  void setJerkLimit(const std::string& joint_name, double limit);
   /// Default: the last link in order (a leaf of the tree).
   void setFlange(std::string link_name);
   /// Default: 0 for each dof, moved to the middle of the range where 0 lies outside the limits.
@@ -236,7 +241,7 @@ class ModelBuilder {
   std::vector<Link> links_;
   std::vector<int> lines_;
   std::vector<std::pair<std::string, double>> locks_;
-  std::vector<std::pair<std::string, double>> acc_limits_;
+  std::vector<std::pair<std::string, double>> acc_limits_, jerk_limits_;
   std::string flange_;
   Eigen::VectorXd home_;
   bool has_home_ = false;
