@@ -90,7 +90,8 @@ AvoidanceWorkspace::AvoidanceWorkspace(const AvoidanceController& c)
       best(c.dof()),
       ra(static_cast<Eigen::Index>(c.space().pairs().size())),
       ra_ref(static_cast<Eigen::Index>(c.space().pairs().size())),
-      free(static_cast<size_t>(c.dof()), 1) {}
+      free(static_cast<size_t>(c.dof()), 1),
+      qdd_prev(Eigen::VectorXd::Zero(c.dof())) {}
 
 bool saturateUniformly(Eigen::Ref<Eigen::VectorXd> v, const Eigen::VectorXd& limit) noexcept {
   double scale = 1.0;
@@ -116,18 +117,28 @@ double limitOrInf(double v) { return std::isfinite(v) && v > 0 ? v : kInf; }
 // decelerating at A), and the acceleration within
 //   q̈_max = min(A, (v_max − q̇)/dt),  q̈_min = max(−A, (v_min − q̇)/dt).
 // Where the state is already beyond (a joint past its limit, or faster than the window), the bound is the
-// fastest way back within the acceleration limit.
+// fastest way back within the acceleration limit. With a jerk limit J the braking distance includes the
+// ramp to full deceleration (v²/2A + v A/2J); the jerk itself is limited after the priorities
+// (limitJerk).
+double brakingSpeed(double A, double J, double distance) {
+  const double d = std::max(0.0, distance);
+  if (!std::isfinite(J)) return std::sqrt(2.0 * A * d);
+  const double c = A * A / (2.0 * J);
+  return -c + std::sqrt(c * c + 2.0 * A * d);
+}
+
 void jointBounds(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double dt, Command& out) noexcept {
   for (int j = 0; j < model.dof(); ++j) {
     const double V = limitOrInf(model.velocityLimits()[j]), A = limitOrInf(model.accelerationLimits()[j]);
+    const double J = limitOrInf(model.jerkLimits()[j]);
     double vhi = V, vlo = -V;
     if (model.hasPositionLimits(j)) {
       const double up = model.upperLimits()[j] - q[j], down = q[j] - model.lowerLimits()[j];
       vhi = std::min(vhi, up / dt);
       vlo = std::max(vlo, -down / dt);
       if (std::isfinite(A)) {
-        vhi = std::min(vhi, std::sqrt(2.0 * A * std::max(0.0, up)));
-        vlo = std::max(vlo, -std::sqrt(2.0 * A * std::max(0.0, down)));
+        vhi = std::min(vhi, brakingSpeed(A, J, up));
+        vlo = std::max(vlo, -brakingSpeed(A, J, down));
       }
       if (vlo > vhi) {  // beyond a limit and the way back is longer than one cycle: back as fast as allowed
         const double v = up < 0 ? vlo : vhi;
@@ -144,6 +155,23 @@ void jointBounds(const Model& model, const Eigen::VectorXd& q, const Eigen::Vect
     out.qdd_lo[j] = alo;
     out.qdd_hi[j] = ahi;
   }
+}
+
+// The jerk limits, a rate limit on the command: each joint's q̈ within J·dt of the last command, inside the
+// bounds of the cycle (where the two do not overlap the bounds win: a joint never passes its limit). True
+// when it changed the command.
+bool limitJerk(const Model& model, double dt, const Eigen::VectorXd& prev, Command& out) noexcept {
+  bool changed = false;
+  for (int j = 0; j < model.dof(); ++j) {
+    const double J = limitOrInf(model.jerkLimits()[j]);
+    if (!std::isfinite(J)) continue;
+    const double lo = std::max(out.qdd_lo[j], prev[j] - J * dt), hi = std::min(out.qdd_hi[j], prev[j] + J * dt);
+    if (!(lo <= hi)) continue;
+    const double c = std::clamp(out.qdd[j], lo, hi);
+    changed |= c != out.qdd[j];
+    out.qdd[j] = c;
+  }
+  return changed;
 }
 
 double tolerance(double bound) { return 1e-12 * (1.0 + std::abs(bound)); }
@@ -504,7 +532,13 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
         }
         clampInto(out.qdd, out.qdd_lo, out.qdd_hi);  // the braking command, and the last rounding
       }
+      if (ws.has_prev) t.saturated |= limitJerk(model, 1.0 / c.control_rate, ws.qdd_prev, out);
     }
+  }
+
+  if (out.qdd.allFinite()) {
+    ws.qdd_prev = out.qdd;
+    ws.has_prev = true;
   }
 
   // 7. Telemetry. Regions (Eq. 25): the baselines have no boundary layer of their own; their cycles are

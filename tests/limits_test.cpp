@@ -33,18 +33,27 @@ struct Bounds {
 
 double lim(double v) { return std::isfinite(v) && v > 0 ? v : kInf; }
 
-// v_max = min(V, (q_max − q)/T, √(2 A (q_max − q))), q̈_max = min(A, (v_max − q̇)/T), and the mirror image; past
-// a limit or faster than the window: back / decelerating as fast as allowed.
+// The speed from which a joint stops within d at deceleration A reached at jerk J: v²/2A + v A/2J = d.
+double braking(double A, double J, double d) {
+  d = std::max(0.0, d);
+  if (!std::isfinite(J)) return std::sqrt(2 * A * d);
+  const double c = A * A / (2 * J);
+  return std::sqrt(c * c + 2 * A * d) - c;
+}
+
+// v_max = min(V, (q_max − q)/T, braking(A, J, q_max − q)), q̈_max = min(A, (v_max − q̇)/T), and the mirror
+// image; past a limit or faster than the window: back / decelerating as fast as allowed. (The jerk window
+// around the last command comes on top, where it leaves these non-empty.)
 Bounds bounds(const Model& m, const VectorXd& q, const VectorXd& qd, double T) {
   const int n = m.dof();
   Bounds b{VectorXd(n), VectorXd(n), VectorXd(n), VectorXd(n)};
   for (int j = 0; j < n; ++j) {
-    const double V = lim(m.velocityLimits()[j]), A = lim(m.accelerationLimits()[j]);
+    const double V = lim(m.velocityLimits()[j]), A = lim(m.accelerationLimits()[j]), J = lim(m.jerkLimits()[j]);
     double vhi = V, vlo = -V;
     if (m.hasPositionLimits(j)) {
       const double up = m.upperLimits()[j] - q[j], dn = q[j] - m.lowerLimits()[j];
-      vhi = std::min({vhi, up / T, std::isfinite(A) ? std::sqrt(2 * A * std::max(0.0, up)) : kInf});
-      vlo = std::max({vlo, -dn / T, std::isfinite(A) ? -std::sqrt(2 * A * std::max(0.0, dn)) : -kInf});
+      vhi = std::min({vhi, up / T, std::isfinite(A) ? braking(A, J, up) : kInf});
+      vlo = std::max({vlo, -dn / T, std::isfinite(A) ? -braking(A, J, dn) : -kInf});
       if (vlo > vhi) vlo = vhi = up < 0 ? vlo : vhi;
     }
     double ahi = std::min(A, (vhi - qd[j]) / T), alo = std::max(-A, (vlo - qd[j]) / T);
@@ -222,6 +231,54 @@ TEST(Limits, JointsNeverPassTheirPositionLimits) {
   }
   EXPECT_GT(peak[0], 3.0 - 1e-3);  // it does reach the limit (the test is not vacuous)
   EXPECT_GT(peak[1], 3.1);         // uniform scaling lets the task drive it past
+}
+
+// The Panda (Franka's jerk limits, 3750-10000 rad/s³) driven hard towards far setpoints with a ball in the
+// way: each cycle's q̈ stays within J·dt of the last one wherever that leaves the position, velocity and
+// acceleration bounds room, and no joint passes its limit.
+TEST(Limits, TheCommandKeepsTheJerkLimits) {
+  const PandaAtABall s;
+  const double T = 1e-3;
+  const AvoidanceController ctrl(s.model, s.scene, RiskOptions{}, s.config(Saturation::Priority));
+  AvoidanceWorkspace ws(ctrl);
+  SceneState st(ctrl.scene());
+  RobotState state(7);
+  References refs(7);
+  Command cmd(7);
+  state.q = s.model.home();
+  for (int j = 0; j < 7; ++j) refs.q[j] = j % 2 ? s.model.upperLimits()[j] + 0.3 : s.model.lowerLimits()[j] - 0.3;  // past the limits
+  VectorXd qd_c = state.qd, prev = VectorXd::Zero(7);
+  const VectorXd& J = s.model.jerkLimits();
+  ASSERT_TRUE(J.allFinite());
+  long checked = 0, at_jerk = 0, overridden = 0;
+  double worst = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Bounds b = bounds(s.model, state.q, state.qd, T);
+    cycle(ctrl, ws, state, st, refs, cmd);
+    for (int j = 0; j < 7; ++j) {
+      const double lo = std::max(b.lo[j], prev[j] - J[j] * T), hi = std::min(b.hi[j], prev[j] + J[j] * T);
+      if (k == 0 || lo > hi) {  // the first cycle has no last command; an empty window: the hard bounds win
+        overridden += k > 0;
+        continue;
+      }
+      ++checked;
+      worst = std::max(worst, std::abs(cmd.qdd[j] - prev[j]) / (J[j] * T));
+      EXPECT_LE(std::abs(cmd.qdd[j] - prev[j]), J[j] * T * (1 + 1e-9) + 1e-12) << "cycle " << k << " joint " << j;
+      at_jerk += std::abs(std::abs(cmd.qdd[j] - prev[j]) - J[j] * T) < 1e-9 * J[j] * T;
+    }
+    prev = cmd.qdd;
+    integrateVelocity(ctrl, cmd, T, qd_c);
+    state.qd = qd_c;
+    state.q += T * qd_c;
+    for (int j = 0; j < 7; ++j) {
+      ASSERT_LE(state.q[j], s.model.upperLimits()[j] + 1e-12) << "cycle " << k << " joint " << j;
+      ASSERT_GE(state.q[j], s.model.lowerLimits()[j] - 1e-12) << "cycle " << k << " joint " << j;
+    }
+  }
+  std::printf("[ limits   ] jerk: %ld joint-cycles checked, largest change %.3f of J·dt, %ld at the jerk limit, %ld where the "
+              "hard bounds overrode it\n", checked, worst, at_jerk, overridden);
+  EXPECT_GT(at_jerk, 50);  // the jerk limit did bind
+  EXPECT_LE(worst, 1.0 + 1e-9);
 }
 
 // A ball thrown at the planar arm faster than its acceleration limits can escape: the avoidance does not fit;

@@ -17,8 +17,8 @@ acceleration_limits:
   panda_joint5: 15
   panda_joint6: 20
   panda_joint7: 20
-# Joint jerk limits from the same documentation, rad/s^3 (carried with the model for drivers; the
-# saturation does not enforce them yet).
+# Joint jerk limits from the same documentation, rad/s^3 (the priority saturation keeps the command's
+# change per cycle within them, docs/math.md §6).
 jerk_limits:
   panda_joint1: 7500
   panda_joint2: 3750

@@ -207,6 +207,8 @@ struct AvoidanceWorkspace {
   RowMatrix Jw;
   Eigen::VectorXd y, yw, uty, qdd_o_w, avoid, task, held, best, ra, ra_ref;
   std::vector<char> free;
+  Eigen::VectorXd qdd_prev;  ///< the last cycle's acceleration command (the jerk limits' reference)
+  bool has_prev = false;
   const RiskWorkspace& risk() const noexcept { return vic.risk; }
 };
 

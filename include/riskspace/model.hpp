@@ -159,8 +159,8 @@ class Model {
   const Eigen::VectorXd& velocityLimits() const noexcept { return velocity_; }
   const Eigen::VectorXd& accelerationLimits() const noexcept { return acceleration_; }
   const Eigen::VectorXd& effortLimits() const noexcept { return effort_; }
-  /// Jerk limits where the robot's maker publishes them (Franka); carried for drivers, not yet enforced
-  /// by the saturation.
+  /// Jerk limits where the robot's maker publishes them (Franka): the priority saturation keeps q̈ within
+  /// J·dt of its last command, and its braking distance includes the ramp to full deceleration.
   const Eigen::VectorXd& jerkLimits() const noexcept { return jerk_; }
   /// True for dofs with position limits (not continuous).
   bool hasPositionLimits(int dof) const { return has_position_[static_cast<size_t>(dof)] != 0; }
