@@ -196,11 +196,7 @@ SimulationSummary runLive(const SimulationConfig& c, RobotPort& robot, const std
     SceneState scene_log(scene);
     RobotMeasurement meas;
     Sample sample;
-    sample.q.resize(n);
-    sample.qd.resize(n);
-    sample.qdd.resize(n);
-    sample.body_points.resize(2 * c.scene.bodies.size());
-    sample.body_visible.resize(c.scene.bodies.size());
+    prepareSample(c, sample);
     const double tick = static_cast<double>(log_every) * dt;
     long rows = 0;
     for (;;) {
@@ -216,32 +212,7 @@ SimulationSummary runLive(const SimulationConfig& c, RobotPort& robot, const std
       // The braking after the run's end is logged, not measured (as offline, the run ends at its duration).
       if (c.metrics.contains(r->t) && r->t <= run_end) acc.addTick(meas, r->t, tick, false, true);
       if (obs) {
-        sample.t = r->t;
-        sample.status = r->tel.status;
-        sample.region = r->tel.region;
-        sample.m = r->tel.m;
-        sample.in_layer = r->tel.in_layer;
-        sample.r_plus_norm = r->tel.r_plus_norm;
-        sample.min_distance = meas.min_env;
-        sample.min_self_distance = meas.min_self;
-        sample.min_joint_margin = meas.margin;
-        sample.sigma_min = r->tel.sigma_min;
-        sample.b_f = r->tel.b_f;
-        sample.tracking_error = meas.tracking;
-        sample.saturated = r->saturated;
-        sample.contacts = 0;
-        sample.stale = r->tel.stale;
-        sample.q = r->q;
-        sample.qd = r->qd;
-        sample.qdd = r->qdd;
-        sample.tool = meas.tool;
-        sample.tool_ref = meas.tool_ref;
-        for (size_t b = 0; b < c.scene.bodies.size(); ++b) {
-          const WorldShape w = environmentWorldShape(space, scene_log, static_cast<int>(b));
-          sample.body_points[2 * b] = w.a;
-          sample.body_points[2 * b + 1] = w.kind == ShapeKind::Capsule ? w.b : w.a;
-          sample.body_visible[b] = scene_log.bodies[b].visible;
-        }
+        fillSample(c, space, scene_log, r->t, r->tel, meas, r->saturated, 0, r->q, r->qd, r->qdd, sample);
         obs->onSample(sample);
         if (++rows % 200 == 0) obs->onProgress(r->t, std::isfinite(o.duration) ? o.duration : r->t);
       }

@@ -141,6 +141,46 @@ void measureRobot(const SimulationConfig& c, const RiskSpace& space, const Carte
   out.tracking = (tool - tool_ref).norm();
 }
 
+void prepareSample(const SimulationConfig& c, Sample& s) {
+  const int n = c.model.dof();
+  s.q.resize(n);
+  s.qd.resize(n);
+  s.qdd.resize(n);
+  s.body_points.resize(2 * c.scene.bodies.size());
+  s.body_visible.resize(c.scene.bodies.size());
+}
+
+void fillSample(const SimulationConfig& c, const RiskSpace& space, const SceneState& scene, double t,
+                const CycleTelemetry& tel, const RobotMeasurement& meas, bool saturated, int contacts,
+                const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, Sample& s) {
+  s.t = t;
+  s.status = tel.status;
+  s.region = tel.region;
+  s.m = tel.m;
+  s.in_layer = tel.in_layer;
+  s.r_plus_norm = tel.r_plus_norm;
+  s.min_distance = meas.min_env;
+  s.min_self_distance = meas.min_self;
+  s.min_joint_margin = meas.margin;
+  s.sigma_min = tel.sigma_min;
+  s.b_f = tel.b_f;
+  s.tracking_error = meas.tracking;
+  s.saturated = saturated;
+  s.contacts = contacts;
+  s.stale = tel.stale;
+  s.q = q;
+  s.qd = qd;
+  s.qdd = qdd;
+  s.tool = meas.tool;
+  s.tool_ref = meas.tool_ref;
+  for (size_t b = 0; b < c.scene.bodies.size(); ++b) {
+    const WorldShape w = environmentWorldShape(space, scene, static_cast<int>(b));
+    s.body_points[2 * b] = w.a;
+    s.body_points[2 * b + 1] = w.kind == ShapeKind::Capsule ? w.b : w.a;
+    s.body_visible[b] = scene.bodies[b].visible;
+  }
+}
+
 SummaryAccumulator::SummaryAccumulator(SimulationSummary& summary) : sum_(summary) {
   sum_.min_distance_m = sum_.min_self_distance_m = sum_.min_joint_limit_margin_rad = std::numeric_limits<double>::infinity();
 }
@@ -252,11 +292,7 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
   Region last_region = Region::Outside;
   bool first = true;
   Sample sample;
-  sample.q.resize(n);
-  sample.qd.resize(n);
-  sample.qdd.resize(n);
-  sample.body_points.resize(2 * c.scene.bodies.size());
-  sample.body_visible.resize(c.scene.bodies.size());
+  prepareSample(c, sample);
   std::vector<PairSample> pairs_out;
   pairs_out.reserve(space.pairs().size());
   const auto wall0 = std::chrono::steady_clock::now();
@@ -367,32 +403,7 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
         contact_since_tick = false;
       }
       if (log_tick && obs) {
-        sample.t = t;
-        sample.status = tel.status;
-        sample.region = region;
-        sample.m = tel.m;
-        sample.in_layer = tel.in_layer;
-        sample.r_plus_norm = tel.r_plus_norm;
-        sample.min_distance = meas.min_env;
-        sample.min_self_distance = meas.min_self;
-        sample.min_joint_margin = meas.margin;
-        sample.sigma_min = tel.sigma_min;
-        sample.b_f = tel.b_f;
-        sample.tracking_error = meas.tracking;
-        sample.saturated = saturated;
-        sample.contacts = last_contacts;
-        sample.stale = tel.stale;
-        sample.q = q_robot;
-        sample.qd = qd_robot;
-        sample.qdd = cmd.qdd;
-        sample.tool = meas.tool;
-        sample.tool_ref = meas.tool_ref;
-        for (size_t b = 0; b < c.scene.bodies.size(); ++b) {
-          const WorldShape w = environmentWorldShape(space, truth, static_cast<int>(b));
-          sample.body_points[2 * b] = w.a;
-          sample.body_points[2 * b + 1] = w.kind == ShapeKind::Capsule ? w.b : w.a;
-          sample.body_visible[b] = truth.bodies[b].visible;
-        }
+        fillSample(c, space, truth, t, tel, meas, saturated, last_contacts, q_robot, qd_robot, cmd.qdd, sample);
         obs->onSample(sample);
         if (c.record_pairs) {
           const RiskWorkspace& risk = ws.risk();

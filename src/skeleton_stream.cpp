@@ -16,6 +16,7 @@
 #include "riskspace/format.hpp"
 #include "riskspace/rt_channel.hpp"
 #include "riskspace/skeleton_stream.hpp"
+#include "riskspace/timing.hpp"
 
 namespace riskspace {
 namespace {
@@ -166,6 +167,7 @@ void SkeletonSubscriber::Impl::handle(std::string_view message, bool multipart, 
 }
 
 void SkeletonSubscriber::Impl::run() noexcept {
+  setThreadRealtimePriority(options.thread_priority);
   const long poll_ms = std::max(1L, std::lround(1000.0 * options.receive_poll_s));
   try {
     while (!stop.load(std::memory_order_relaxed)) {
@@ -208,6 +210,11 @@ SkeletonSubscriber::SkeletonSubscriber(std::string endpoint, SkeletonStreamOptio
   impl_ = std::make_unique<Impl>(std::move(endpoint), options);
   Impl& s = *impl_;
   try {
+    // Before the first socket (which starts the I/O thread); libzmq aborts if the policy is refused.
+    if (options.thread_priority > 0 && realtimePermitted()) {
+      s.context.set(zmq::ctxopt::thread_sched_policy, SCHED_FIFO);
+      s.context.set(zmq::ctxopt::thread_priority, std::clamp(options.thread_priority, 1, 99));
+    }
     s.socket = zmq::socket_t(s.context, zmq::socket_type::sub);
     s.socket.set(zmq::sockopt::linger, 0);
     s.socket.set(zmq::sockopt::conflate, true);  // keep only the newest message
@@ -274,11 +281,15 @@ struct SkeletonPublisher::Impl {
   long published = 0;
 };
 
-SkeletonPublisher::SkeletonPublisher(std::string endpoint) {
+SkeletonPublisher::SkeletonPublisher(std::string endpoint, int thread_priority) {
   checkBindEndpoint(endpoint);
   impl_ = std::make_unique<Impl>();
   Impl& p = *impl_;
   try {
+    if (thread_priority > 0 && realtimePermitted()) {
+      p.context.set(zmq::ctxopt::thread_sched_policy, SCHED_FIFO);
+      p.context.set(zmq::ctxopt::thread_priority, std::clamp(thread_priority, 1, 99));
+    }
     p.socket = zmq::socket_t(p.context, zmq::socket_type::pub);
     p.socket.set(zmq::sockopt::linger, 0);
     p.socket.bind(endpoint);
@@ -338,6 +349,7 @@ long streamRecording(const HumanRecording& rec, SkeletonPublisher& pub, const St
   }
   const double t0 = frames.front().t;
   const double pass_length = frames.back().t - t0 + period;
+  const ScopedRealtimePriority realtime(opt.thread_priority);
   const double start = monotonicSeconds() + opt.start_delay_s;
 
   SkeletonFrame f;

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <ctime>
 
+#include <pthread.h>
+#include <sched.h>
+
 namespace riskspace {
 
 double monotonicSeconds() noexcept {
@@ -11,6 +14,38 @@ double monotonicSeconds() noexcept {
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+bool setThreadRealtimePriority(int priority) noexcept {
+  if (priority <= 0) return false;
+  sched_param sp{};
+  sp.sched_priority = std::clamp(priority, 1, 99);
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+}
+
+ScopedRealtimePriority::ScopedRealtimePriority(int priority) noexcept {
+  sched_param before{};
+  if (priority <= 0 || pthread_getschedparam(pthread_self(), &policy_, &before) != 0) return;
+  priority_ = before.sched_priority;
+  granted_ = setThreadRealtimePriority(priority);
+}
+
+ScopedRealtimePriority::~ScopedRealtimePriority() {
+  if (!granted_) return;
+  sched_param sp{};
+  sp.sched_priority = priority_;
+  pthread_setschedparam(pthread_self(), policy_, &sp);
+}
+
+bool realtimePermitted() noexcept {
+  int policy = 0;
+  sched_param before{};
+  if (pthread_getschedparam(pthread_self(), &policy, &before) != 0) return false;
+  sched_param sp{};
+  sp.sched_priority = 1;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) return false;
+  pthread_setschedparam(pthread_self(), policy, &before);
+  return true;
+}
+
 namespace {
 
 constexpr double kLowest = 1e-3;  // [µs] lower edge of bin 0

@@ -325,6 +325,7 @@ struct UrRobotPort::Impl {
   // ---- the RTDE reader thread ----
 
   void rtdeLoop() {
+    setThreadRealtimePriority(o.thread_priority);
     const std::string address = rtdeAddress();
     while (!stop.load(std::memory_order_relaxed)) {
       // Every whole package buffered.
@@ -421,6 +422,7 @@ struct UrRobotPort::Impl {
   static constexpr double kCommandPoll = 200e-6;  // [s]
 
   void commandLoop() {
+    setThreadRealtimePriority(o.thread_priority);
     const std::string address = "reverse interface " + hostPort(reverse_host_used, bound_reverse_port.load());
     const double period = 1.0 / o.rtde_frequency;
     const double poll = std::min(kCommandPoll, period / 4);

@@ -254,6 +254,7 @@ struct UrSimServer::Impl {
 
   // ---- the control thread: the controller's steps and the running program ----
   void controlLoop() {
+    setThreadRealtimePriority(o.thread_priority);
     const double dt = o.step;
     Socket reverse;
     std::array<std::uint8_t, 64 * ur::kReverseMessageSize> rx{};
@@ -489,6 +490,7 @@ struct UrSimServer::Impl {
   }
 
   void rtdeLoop() {
+    setThreadRealtimePriority(o.thread_priority);
     std::array<RtdeClient, kMaxRtdeClients> clients;
     std::uint8_t next_recipe_id = 1;
     while (!stop.load(std::memory_order_relaxed)) {

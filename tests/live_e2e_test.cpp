@@ -8,9 +8,12 @@
 #include <sys/socket.h>
 #include <netinet/in.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -181,6 +184,65 @@ TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrReproducesTheOfflineRun) {
               lr["lateness_us"]["p99"].get<double>(), lr["lateness_us"]["max"].get<double>(), lr["overruns"].get<long>(),
               lr["lateness_us"]["count"].get<long>(), lr["people"][0]["frame_to_command_ms"]["median"].get<double>(),
               lr["people"][0]["frame_to_command_ms"]["p99"].get<double>());
+
+  // The whole run. Beyond the first reach the demo's clearance depends on the phase between the person and
+  // the robot: offline, moving the person by a few milliseconds moves the least distance by centimetres
+  // (docs/live.md). Live, the person meets the robot shifted by the frames' delivery and the robot's lag
+  // behind its commands (its 2 ms cycle, up to one 5 ms command period): together under 10 ms on an idle
+  // machine. So the live run is compared with the band of offline runs whose person is shifted by -10 to
+  // +10 ms (riskspace sweep over time_offset), and must also never touch.
+  const double shift = 0.010;
+  ASSERT_LT(lr["people"][0]["latency_ms"]["p99"].get<double>(), 1e3 * shift)
+      << "the frames came later than the band assumes: the machine was too loaded for this comparison";
+  const fs::path band = freshDir("band");
+  {
+    std::string offsets;
+    for (int i = -4; i <= 4; ++i) {
+      if (i > -4) offsets += ",";
+      offsets += formatNumber(-1.2 + 0.25 * shift * i);
+    }
+    Child sweep({"sweep", kDemo, "--set", "environment.0.human.time_offset=" + offsets, "-o", band.string()});
+    ASSERT_EQ(sweep.wait(180), 0) << sweep.out();
+  }
+  double band_lo = 1e9, band_hi = -1e9, rms_lo = 1e9, rms_hi = -1e9;
+  {
+    std::ifstream in(band / "sweep.csv");
+    std::string header;
+    std::getline(in, header);
+    std::vector<std::string> cols;
+    std::stringstream hs(header);
+    for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+    const size_t id = std::find(cols.begin(), cols.end(), "min_distance_m") - cols.begin(),
+                 ie = std::find(cols.begin(), cols.end(), "tracking_error_rms_m") - cols.begin(),
+                 iv = std::find(cols.begin(), cols.end(), "safety_violations") - cols.begin();
+    ASSERT_LT(std::max({id, ie, iv}), cols.size()) << header;
+    int runs = 0;
+    for (std::string line; std::getline(in, line);) {
+      std::vector<std::string> v;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) v.push_back(c);
+      ASSERT_GT(v.size(), std::max({id, ie, iv})) << line;
+      EXPECT_EQ(v[iv], "0") << "the offline demo shifted: " << line;
+      band_lo = std::min(band_lo, std::stod(v[id]));
+      band_hi = std::max(band_hi, std::stod(v[id]));
+      rms_lo = std::min(rms_lo, std::stod(v[ie]));
+      rms_hi = std::max(rms_hi, std::stod(v[ie]));
+      ++runs;
+    }
+    ASSERT_EQ(runs, 9);
+  }
+  const double live_min = l["min_distance_m"].get<double>(), live_rms = l["tracking_error_rms_m"].get<double>();
+  EXPECT_EQ(l["environment_contact"]["events"], 0) << "the live robot touched the sensed person";
+  EXPECT_EQ(l["safety_violations"], 0);
+  // Within the band, give or take the robot's following error (under 1 cm at the arm's reach: 0.01 rad × 0.8 m).
+  EXPECT_GE(live_min, band_lo - 0.01) << "offline band " << band_lo << " to " << band_hi << " m";
+  EXPECT_LE(live_min, band_hi + 0.01) << "offline band " << band_lo << " to " << band_hi << " m";
+  EXPECT_GE(live_rms, rms_lo - 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
+  EXPECT_LE(live_rms, rms_hi + 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
+  std::printf("whole run: offline with the person shifted by -10 to +10 ms: least distance %.4f to %.4f m, tracking rms "
+              "%.4f to %.4f m; live %.4f m, %.4f m\n",
+              band_lo, band_hi, rms_lo, rms_hi, live_min, live_rms);
+  fs::remove_all(band);
   fs::remove_all(off);
   fs::remove_all(live);
 }

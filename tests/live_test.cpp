@@ -3,6 +3,9 @@
 // faults (a silent person, a lost or stuck robot, a stop request); no allocation in the control thread.
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <atomic>
 #include <thread>
 
@@ -13,6 +16,7 @@
 #include "riskspace/human_recording.hpp"
 #include "riskspace/live.hpp"
 #include "riskspace/scenario.hpp"
+#include "riskspace/timing.hpp"
 #include "riskspace/simulator.hpp"
 
 namespace riskspace {
@@ -226,3 +230,29 @@ TEST(LiveLoop, BadSetUpIsAnInputError) {
 
 }  // namespace
 }  // namespace riskspace
+
+TEST(LiveLoop, AScopedRealTimePriorityIsGivenBackAndAThreadRefusedKeepsItsScheduling) {
+  std::thread t([] {
+    int policy = -1;
+    sched_param sp{};
+    ASSERT_EQ(pthread_getschedparam(pthread_self(), &policy, &sp), 0);
+    ASSERT_EQ(policy, SCHED_OTHER);
+    {
+      const riskspace::ScopedRealtimePriority rt(10);
+      ASSERT_EQ(pthread_getschedparam(pthread_self(), &policy, &sp), 0);
+      EXPECT_EQ(rt.granted(), riskspace::realtimePermitted());
+      if (rt.granted()) {
+        EXPECT_EQ(policy, SCHED_FIFO);
+        EXPECT_EQ(sp.sched_priority, 10);
+      } else {
+        EXPECT_EQ(policy, SCHED_OTHER);
+      }
+    }
+    ASSERT_EQ(pthread_getschedparam(pthread_self(), &policy, &sp), 0);
+    EXPECT_EQ(policy, SCHED_OTHER) << "the scheduling was not given back";
+    EXPECT_FALSE(riskspace::setThreadRealtimePriority(0));  // 0: plain scheduling, nothing asked
+    ASSERT_EQ(pthread_getschedparam(pthread_self(), &policy, &sp), 0);
+    EXPECT_EQ(policy, SCHED_OTHER);
+  });
+  t.join();
+}

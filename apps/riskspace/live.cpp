@@ -1,4 +1,5 @@
 // `riskspace live`: a scenario against a real robot and live people (docs/live.md).
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -152,13 +153,16 @@ void addLiveCommand(CLI::App& app) {
     UrRobotOptions uo = parseUrAddress(o->robot);
     uo.command_mode = lo.command_mode;
     uo.state_timeout_s = o->state_timeout;
+    uo.thread_priority = lo.realtime ? std::max(1, lo.priority - 1) : 0;
     UrRobotPort robot(uo);
 
     std::vector<std::unique_ptr<SubscriberSource>> subs;
     std::vector<FrameSource*> sources;
     for (const HumanBodies& h : cfg.humans)
       if (h.live) {
-        subs.push_back(std::make_unique<SubscriberSource>(h.endpoint, SkeletonStreamOptions{}));
+        SkeletonStreamOptions so;
+        so.thread_priority = lo.realtime ? std::max(1, lo.priority - 2) : 0;
+        subs.push_back(std::make_unique<SubscriberSource>(h.endpoint, so));
         sources.push_back(subs.back().get());
       }
 

@@ -26,6 +26,7 @@ struct RobotSimOptions {
   int rtde_port = ur::kRtdePort;
   int script_port = ur::kSecondaryPort;
   double duration = 0.0;
+  int priority = 70;
   bool quiet = false;
 };
 
@@ -70,6 +71,7 @@ void runRobotSim(const RobotSimOptions& o) {
   UrSimOptions so;
   so.rtde_port = o.rtde_port;
   so.script_port = o.script_port;
+  so.thread_priority = o.priority;
   UrSimServer sim(std::move(arm), so);
 
   std::string q0;
@@ -116,6 +118,10 @@ void addRobotSimCommand(CLI::App& app) {
   cmd->add_option("--rtde-port", o->rtde_port, "RTDE port (0: any free one)")->check(CLI::Range(0, 65535));
   cmd->add_option("--script-port", o->script_port, "Port the program text is sent to (0: any free one)")->check(CLI::Range(0, 65535));
   cmd->add_option("--duration", o->duration, "Stop after this many seconds (0: until SIGINT or SIGTERM)");
+  cmd->add_option("--priority", o->priority,
+                  "SCHED_FIFO priority of the simulated controller's threads when permitted, as a robot's controller "
+                  "runs in real time (0: plain scheduling)")
+      ->check(CLI::Range(0, 99));
   cmd->add_flag("-q,--quiet", o->quiet, "No status line every second");
   cmd->callback([o] { runRobotSim(*o); });
 }

@@ -28,6 +28,7 @@ struct StreamCliOptions {
   double duration = std::numeric_limits<double>::infinity();
   double from = 0.0;         ///< [s] start this far into the recording
   double start_delay = 0.5;  ///< [s] before the first frame
+  int priority = 60;         ///< SCHED_FIFO priority of the sending threads when permitted (0: plain)
   bool quiet = false;
 };
 
@@ -75,7 +76,7 @@ void runStream(const StreamCliOptions& o) {
   if (o.from > rec.duration()) throw InputError("command line", 0, "--from", formatNumber(o.from), "is past the recording's end");
   std::unique_ptr<SkeletonPublisher> pub;
   try {
-    pub = std::make_unique<SkeletonPublisher>(o.to);
+    pub = std::make_unique<SkeletonPublisher>(o.to, o.priority);
   } catch (const InputError& e) {
     throw InputError("command line", 0, "--to", o.to, e.problem());
   }
@@ -93,6 +94,7 @@ void runStream(const StreamCliOptions& o) {
   so.max_duration_s = o.duration;
   so.start_delay_s = o.start_delay;
   so.from_s = o.from;
+  so.thread_priority = o.priority;
   double first = 0.0, last = 0.0, last_report = 0.0;
   long sent = 0, sent_at_report = 0;
   so.on_sent = [&](const SkeletonFrame& f) {
@@ -140,6 +142,10 @@ void addStreamCommand(CLI::App& app) {
   cmd->add_option("--from", opt->from,
                   "start this many seconds into the recording [s]: the frame shown then goes first (a scenario's time_offset of minus this, live)");
   cmd->add_option("--start-delay", opt->start_delay, "wait this long before the first frame, for subscribers to connect [s] (default 0.5)");
+  cmd->add_option("--priority", opt->priority,
+                  "SCHED_FIFO priority of the sending threads when permitted, as a tracker's driver sends on time (0: "
+                  "plain scheduling)")
+      ->check(CLI::Range(0, 99));
   cmd->add_flag("-q,--quiet", opt->quiet, "no progress lines, only the first lines and the summary");
   cmd->callback([opt] { runStream(*opt); });
 }

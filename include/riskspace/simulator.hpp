@@ -256,6 +256,14 @@ void measureRobot(const SimulationConfig& config, const RiskSpace& space, const 
                   KinematicsWorkspace& kin_robot, KinematicsWorkspace& kin_ref, const std::vector<bool>& moving,
                   const Eigen::VectorXd& q_robot, const SceneState& scene, const References& refs, RobotMeasurement& out);
 
+/// Sizes a Sample for the config's model and scene (once, before the run: then fillSample allocates nothing).
+void prepareSample(const SimulationConfig& config, Sample& sample);
+/// One logged sample: the cycle's telemetry, the measurement, the robot's q, q̇ and the commanded q̈, and
+/// every environment body's ends in `scene`. Allocation-free once prepared.
+void fillSample(const SimulationConfig& config, const RiskSpace& space, const SceneState& scene, double t,
+                const CycleTelemetry& telemetry, const RobotMeasurement& meas, bool saturated, int contacts,
+                const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, Sample& sample);
+
 /// The safety and tracking metrics of a summary, one measurement (command-rate tick) at a time.
 class SummaryAccumulator {
  public:

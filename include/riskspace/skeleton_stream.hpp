@@ -96,6 +96,9 @@ struct SkeletonStreamOptions {
   double receive_poll_s = 0.01;       ///< (0, 1]: the receive thread looks at its stop flag this often
   long max_message_bytes = 1 << 20;   ///< larger messages make ZeroMQ drop the connection (ZMQ_MAXMSGSIZE)
   double latency_window_s = 10.0;     ///< > 0: arrival − stamp outside [0, this] is not a latency on one clock
+  /// SCHED_FIFO priority of the receive thread and of ZeroMQ's I/O thread when the system permits it (frames
+  /// are stamped on arrival there: a delay behind other work is a delay of the person); 0: plain scheduling.
+  int thread_priority = 0;
 };
 
 /// The checks across frames (docs/skeleton-stream.md, "Faults"):
@@ -175,7 +178,8 @@ class SkeletonPublisher {
  public:
   /// tcp://HOST:PORT; PORT may be * (or 0) for a free port, which endpoint() then names. InputError for
   /// another form; ConnectionError when the address cannot be bound (in use, not this machine's).
-  explicit SkeletonPublisher(std::string endpoint);
+  /// thread_priority: SCHED_FIFO priority of ZeroMQ's I/O thread, which sends, when permitted (0: plain).
+  explicit SkeletonPublisher(std::string endpoint, int thread_priority = 0);
   ~SkeletonPublisher();
   SkeletonPublisher(const SkeletonPublisher&) = delete;
   SkeletonPublisher& operator=(const SkeletonPublisher&) = delete;
@@ -201,6 +205,9 @@ struct StreamOptions {
   /// A scenario's time_offset of −S played live.
   double from_s = 0.0;
   std::function<void(const SkeletonFrame&)> on_sent;  ///< called after each frame is sent (progress output)
+  /// SCHED_FIFO priority of the calling thread while it plays, when permitted (a tracker's driver sends on
+  /// time); 0: plain scheduling.
+  int thread_priority = 0;
 };
 
 /// Plays a recording through `pub` at its own timing: frame k of pass n is sent at monotonic time

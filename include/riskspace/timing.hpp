@@ -11,6 +11,26 @@ namespace riskspace {
 /// thread of a live run). No allocation; a vDSO call, not a system call, on Linux.
 double monotonicSeconds() noexcept;
 
+/// Gives the calling thread SCHED_FIFO scheduling at `priority` (1..99, clamped) when the system permits it
+/// (root, CAP_SYS_NICE or an rtprio limit); false, and the thread's scheduling unchanged, when it does not or
+/// when priority <= 0. The network and robot threads of a live run use it below the control thread's priority.
+bool setThreadRealtimePriority(int priority) noexcept;
+/// SCHED_FIFO at `priority` for the calling thread while it lives (when permitted), then its scheduling back.
+class ScopedRealtimePriority {
+ public:
+  explicit ScopedRealtimePriority(int priority) noexcept;
+  ~ScopedRealtimePriority();
+  ScopedRealtimePriority(const ScopedRealtimePriority&) = delete;
+  ScopedRealtimePriority& operator=(const ScopedRealtimePriority&) = delete;
+  bool granted() const noexcept { return granted_; }
+
+ private:
+  bool granted_ = false;
+  int policy_ = 0, priority_ = 0;
+};
+/// Whether this process may give its threads SCHED_FIFO (tried on the calling thread, then undone).
+bool realtimePermitted() noexcept;
+
 /// Quantiles of durations [µs] from a histogram of logarithmic bins, each 1 % wide, from 1 ns to 100 s
 /// (values outside fall in the end bins); an estimate within 0.5 % of the true quantile. The largest and
 /// smallest values are exact.

@@ -46,6 +46,10 @@ struct UrRobotOptions {
   double servoj_lookahead_time = 0.03;  ///< [s] 0.03 .. 0.2 (UR's range; the drivers' default)
   double servoj_gain = 2000;            ///< 100 .. 2000 (UR's range; the drivers' default)
   double state_timeout_s = 0.05;        ///< no state for this long: Lost (the robot is not following)
+  /// SCHED_FIFO priority of the port's two network threads (the state in, the commands out) when the system
+  /// permits it; 0: plain scheduling. `riskspace live` sets it one below its control thread's: a command
+  /// that waits behind other work past the read timeout ends the robot's program.
+  int thread_priority = 0;
 };
 
 /// `ur://HOST[:RTDE_PORT][?key=value&...]` with keys reverse_port, script_port, reverse_host, frequency,

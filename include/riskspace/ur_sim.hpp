@@ -85,6 +85,9 @@ struct UrSimOptions {
   double step = 1.0 / ur::kEseriesFrequency;  ///< [s] the controller's cycle (e-Series: 2 ms)
   /// What GET_URCONTROL_VERSION answers (major 5: e-Series, RTDE up to 500 Hz).
   ur::UrcontrolVersion version{5, 0, 0, 0};
+  /// SCHED_FIFO priority of the simulated controller's threads (its cycle, RTDE, the program's reads) when the
+  /// system permits it, as a robot's controller runs in real time; 0: plain scheduling.
+  int thread_priority = 0;
 };
 
 struct UrSimCounters {
