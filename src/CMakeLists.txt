@@ -22,7 +22,8 @@ add_custom_command(
 #                    robot driver links this alone.
 #   riskspace::sim   the simulator and the MuJoCo plant (MuJoCo private).
 #   riskspace::io    files: URDF, DH, robot and scenario YAML, the built-in robots, human recording readers
-#                    and writer, the run folder (urdfdom, yaml-cpp, nlohmann_json private). It links sim
+#                    and writer, the run folder, collision meshes (urdfdom, yaml-cpp, nlohmann_json, assimp,
+#                    qhull private). It links sim
 #                    because a scenario file describes a simulation and a run folder records one.
 #   riskspace::live  the live runtime (docs/live.md): skeleton frames over ZeroMQ, the robot port and its
 #                    Universal Robots implementation (RTDE, reverse interface) and simulated stand-in, the
@@ -56,6 +57,7 @@ set(riskspace_io_sources
   yaml_util.cpp
   robot_yaml.cpp
   urdf.cpp
+  mesh.cpp
   dh.cpp
   robots.cpp
   scenario.cpp
@@ -97,9 +99,12 @@ riskspace_library(sim ${riskspace_sim_sources})
 target_link_libraries(riskspace_sim PUBLIC riskspace_core)
 
 find_package(nlohmann_json 3 REQUIRED)
+# Collision meshes (STL, OBJ, COLLADA) are read by assimp and their convex hulls taken by qhull (reentrant).
+find_package(assimp REQUIRED)
+find_package(Qhull REQUIRED)
 riskspace_library(io ${riskspace_io_sources})
 target_link_libraries(riskspace_io PUBLIC riskspace_core riskspace_sim
-                      PRIVATE urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json)
+                      PRIVATE urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json assimp::assimp Qhull::qhull_r)
 
 find_package(cppzmq REQUIRED)
 find_package(Threads REQUIRED)

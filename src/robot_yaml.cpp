@@ -136,13 +136,70 @@ std::set<std::string> applyRobotOptions(ModelBuilder& builder, const YamlField& 
   return replaced;
 }
 
-std::set<std::string> applySidecar(ModelBuilder& builder, const std::string& text, const std::string& source) {
+namespace {
+
+// capsule | convex | capsules K
+MeshFit parseMeshFit(const YamlField& f) {
+  const std::string text = f.asString();
+  MeshFit fit;
+  if (text == "capsule") return fit;
+  if (text == "convex") {
+    fit.kind = MeshFit::Kind::Convex;
+    return fit;
+  }
+  if (text.rfind("capsules ", 0) == 0) {
+    char* end = nullptr;
+    const std::string n = text.substr(9);
+    const long k = std::strtol(n.c_str(), &end, 10);
+    if (end != n.c_str() && *end == '\0' && k >= 1 && k <= 16) {
+      fit.kind = MeshFit::Kind::Capsules;
+      fit.count = static_cast<int>(k);
+      return fit;
+    }
+  }
+  f.failValue(text, "expected capsule, convex or 'capsules K' (K from 1 to 16)");
+}
+
+}  // namespace
+
+SidecarExtras applySidecar(ModelBuilder& builder, const std::string& text, const std::string& source) {
   const YamlField root = YamlField::parse(text, source);
   if (!root.node() || root.node().IsNull()) return {};
   root.requireMap();
   root.checkKeys({"description", "flange", "home", "locked_joints", "acceleration_limits", "jerk_limits", "collision", "base",
-                  "disable_collisions"});
-  return applyRobotOptions(builder, root, true);
+                  "disable_collisions", "package_path", "srdf", "unprotected", "mesh_fit", "fit_meshes"});
+  SidecarExtras x;
+  x.replaced = applyRobotOptions(builder, root, true);
+  if (root.has("package_path")) {
+    const YamlField pp = root["package_path"];
+    if (pp.isScalar()) x.package_path.push_back(pp.asString());
+    else
+      for (size_t i = 0; i < pp.size(); ++i) x.package_path.push_back(pp.at(i).asString());
+  }
+  if (root.has("srdf")) x.srdf = root["srdf"].asString();
+  if (root.has("unprotected")) {
+    const YamlField un = root["unprotected"];
+    un.requireSequence();
+    for (size_t i = 0; i < un.size(); ++i) {
+      const std::string name = un.at(i).asString();
+      if (!builder.hasLink(name)) un.at(i).failValue(name, "no link with this name");
+      x.unprotected.insert(name);
+    }
+  }
+  if (root.has("mesh_fit")) {
+    const YamlField mf = root["mesh_fit"];
+    if (mf.isScalar()) {
+      x.mesh_fit[""] = parseMeshFit(mf);
+    } else {
+      mf.requireMap();
+      for (const auto& key : mf.keys()) {
+        if (key != "default" && !builder.hasLink(key)) mf[key].failValue(key, "no link with this name (or 'default')");
+        x.mesh_fit[key == "default" ? "" : key] = parseMeshFit(mf[key]);
+      }
+    }
+  }
+  if (root.has("fit_meshes")) x.fit_meshes = root["fit_meshes"].asBool();
+  return x;
 }
 
 }  // namespace riskspace::detail

@@ -1,10 +1,12 @@
 // Private: the YAML pieces shared by the URDF sidecar and the DH table format.
 #pragma once
 
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "riskspace/mesh.hpp"
 #include "riskspace/model.hpp"
 #include "yaml_util.hpp"
 
@@ -25,7 +27,17 @@ std::vector<CollisionBody> parseBodies(const YamlField& list, const std::string&
 /// collision ({link: [bodies]}), base (pose). Returns the names of links whose bodies were set.
 std::set<std::string> applyRobotOptions(ModelBuilder& builder, const YamlField& root, bool flange_is_link_name);
 
+/// What a URDF sidecar says beyond the robot options, for the URDF loader.
+struct SidecarExtras {
+  std::set<std::string> replaced;             ///< links whose bodies `collision` set
+  std::vector<std::string> package_path;      ///< `package_path`, relative to the sidecar's folder
+  std::string srdf;                           ///< `srdf`, relative to the sidecar's folder; empty: none
+  std::set<std::string> unprotected;          ///< `unprotected`
+  std::map<std::string, MeshFit> mesh_fit;    ///< `mesh_fit` per link ("" = the default)
+  bool fit_meshes = false;                    ///< `fit_meshes: true`
+};
+
 /// Applies a URDF sidecar document (see docs/robots.md) to a builder.
-std::set<std::string> applySidecar(ModelBuilder& builder, const std::string& text, const std::string& source);
+SidecarExtras applySidecar(ModelBuilder& builder, const std::string& text, const std::string& source);
 
 }  // namespace riskspace::detail

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "embedded_files.hpp"
@@ -70,6 +71,36 @@ Model loadBuiltinRobot(const std::string& name) {
   std::string names;
   for (const auto& b : kBuiltins) names += std::string(names.empty() ? "" : ", ") + b.name;
   throw InputError("builtin", 0, "robot", name, "unknown built-in robot (built-ins: " + names + ")");
+}
+
+Model loadRobot(const std::string& name_or_path, const UrdfOptions& options) {
+  for (const auto& b : kBuiltins) {
+    if (name_or_path != b.name || !endsWith(b.file, ".urdf")) continue;
+    const std::string source = std::string("builtin:") + b.name + " (data/robots/" + b.file + ")";
+    std::optional<std::string> sidecar;
+    std::string sidecar_source;
+    if (!options.sidecar_path.empty()) {
+      std::ifstream in(options.sidecar_path, std::ios::binary);
+      if (!in) throw InputError(options.sidecar_path, 0, "sidecar", options.sidecar_path, "cannot open the file");
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      sidecar = ss.str();
+      sidecar_source = options.sidecar_path;
+    } else if (b.sidecar && options.use_sidecar) {
+      sidecar = builtinRobotFile(b.sidecar);
+      sidecar_source = std::string("builtin:data/robots/") + b.sidecar;
+    }
+    UrdfOptions o = options;
+    if (o.urdf_dir.empty()) o.urdf_dir = ".";
+    return loadUrdfString(builtinRobotFile(b.file), source, sidecar, sidecar_source, o);
+  }
+  std::string lower = name_or_path;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (endsWith(lower, ".urdf") || endsWith(lower, ".xml")) {
+    if (!std::filesystem::exists(name_or_path)) return loadRobot(name_or_path);  // its error
+    return loadUrdf(name_or_path, options);
+  }
+  return loadRobot(name_or_path);
 }
 
 Model loadRobot(const std::string& name_or_path) {

@@ -1,5 +1,6 @@
 // The run folder: its columns (one table for the writer and the reader), RunWriter, readRunFolder.
 #include "riskspace/run_folder.hpp"
+#include "riskspace/urdf.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -139,6 +140,7 @@ RunInfo describeRun(const SimulationConfig& c, const RiskSpace& space) {
   for (const auto& p : space.pairs()) r.pairs.push_back({p.name, pairKindName(p.kind), p.buffer});
   for (const auto& e : space.excluded()) r.excluded_pairs.push_back({e.a, e.b, e.reason});
   for (const auto& b : c.scene.bodies) r.environment.push_back({b.name, shapeKindName(b.shape), b.fixed});
+  for (int i = 0; i < c.model.numLinks(); ++i) r.links.push_back({c.model.link(i).name, linkProtection(c.model, i)});
   for (const HumanBodies& h : c.humans) {
     if (!h.track) {  // a live person: its frames are in the summary
       RunInfo::Human out;
@@ -193,6 +195,9 @@ std::string runJson(const RunInfo& r) {
   json env = json::array();
   for (const auto& b : r.environment) env.push_back({{"name", b.name}, {"kind", b.kind}, {"fixed", b.fixed}});
   j["environment"] = env;
+  json links = json::array();
+  for (const auto& l : r.links) links.push_back({{"link", l.link}, {"protection", l.protection}});
+  j["links"] = links;
   json humans = json::array();
   for (const auto& h : r.humans)
     humans.push_back({{"name", h.name},

@@ -4,7 +4,9 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -76,13 +78,21 @@ class XmlChecker {
       positive(shape, "radius", f);
     } else if (kind == "cylinder" || kind == "capsule") {
       positive(shape, "radius", f);
-      positive(shape, "length", f);
+      // A cylinder of length 0 (a disc, as some URDFs draw a mounting plate) is covered by a sphere.
+      const double len = numbers(shape, "length", 1, f, nullptr)[0];
+      if (!(len > 0) && !(kind == "cylinder" && len == 0))
+        fail(shape, f + " length", shape->Attribute("length"), "length must be positive");
     } else if (kind == "box") {
       const auto size = numbers(shape, "size", 3, f, nullptr);
       for (double s : size)
         if (!(s > 0)) fail(shape, f + " size", shape->Attribute("size"), "box sizes must be positive");
     } else if (kind == "mesh") {
-      // Skipped later with a warning.
+      if (!shape->Attribute("filename") || !*shape->Attribute("filename"))
+        fail(shape, f + " filename", "", "a mesh needs a filename");
+      static const std::vector<double> one3{1, 1, 1};
+      const auto scale = numbers(shape, "scale", 3, f, &one3);
+      for (double v : scale)
+        if (v == 0) fail(shape, f + " scale", shape->Attribute("scale"), "a mesh scale must not be 0");
     } else {
       fail(shape, field + " <geometry>", kind, "unknown geometry (expected sphere, box, cylinder or mesh)");
     }
@@ -147,7 +157,8 @@ class XmlChecker {
              "link '" + c + "' has two parents: joint '" + it->second.first + "' (line " +
                  std::to_string(it->second.second) + ") and joint '" + name + "'");
       origin(j, field);
-      if (const TiXmlElement* axis = j->FirstChildElement("axis")) {
+      // A fixed joint's axis is not used (URDFs in the wild write 0 0 0 there).
+      if (const TiXmlElement* axis = std::string(type) == "fixed" ? nullptr : j->FirstChildElement("axis")) {
         const auto a = numbers(axis, "xyz", 3, field + " <axis>", nullptr);
         if (std::hypot(a[0], a[1], a[2]) < 1e-12) fail(axis, field + " <axis> xyz", axis->Attribute("xyz"), "axis is zero");
       }
@@ -246,8 +257,15 @@ std::string fmt(double v) {
   return os.str();
 }
 
-// Collision geometry of one link: spheres, boxes, capsules (cylinder + two end spheres).
-std::vector<CollisionBody> convertCollision(const urdf::Link& link, ModelBuilder& builder, bool* had_mesh) {
+struct MeshRef {
+  std::string uri;
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+// Collision geometry of one link: spheres, boxes, capsules (cylinder + two end spheres); meshes into `meshes`.
+std::vector<CollisionBody> convertCollision(const urdf::Link& link, ModelBuilder& builder, bool* had_mesh,
+                                            std::vector<MeshRef>* meshes) {
   struct Cyl {
     Eigen::Vector3d a, b;
     double r, len;
@@ -279,7 +297,8 @@ std::vector<CollisionBody> convertCollision(const urdf::Link& link, ModelBuilder
       }
       case urdf::Geometry::MESH: {
         *had_mesh = true;
-
+        const auto& m = static_cast<const urdf::Mesh&>(*c->geometry);
+        meshes->push_back(MeshRef{m.filename, toVec(m.scale), pose});
         break;
       }
     }
@@ -317,10 +336,131 @@ std::string readFile(const std::string& path, const std::string& what) {
   return ss.str();
 }
 
+
+std::vector<std::string> splitColons(const std::string& text) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : text) {
+    if (ch == ':') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+std::string fitName(const MeshFit& f) {
+  switch (f.kind) {
+    case MeshFit::Kind::Capsule: return "capsule";
+    case MeshFit::Kind::Capsules: return std::to_string(f.count) + " capsules";
+    case MeshFit::Kind::Convex: return "convex hull";
+  }
+  return "";
+}
+
+constexpr const char* kUnprotectedNote = "unprotected: listed in the sidecar's `unprotected`";
+
 }  // namespace
+
+std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir, const std::vector<std::string>& package_path,
+                           bool use_env, const std::string& urdf_source, int line, const std::string& field) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string pkg = "package://", file = "file://";
+  if (uri.rfind(pkg, 0) == 0) {
+    const std::string rest = uri.substr(pkg.size());
+    const size_t slash = rest.find('/');
+    const std::string name = rest.substr(0, slash);
+    const std::string inner = slash == std::string::npos ? "" : rest.substr(slash + 1);
+    if (name.empty()) throw InputError(urdf_source, line, field, uri, "a package:// URI needs a package name");
+    std::vector<std::string> dirs = package_path;
+    const char* env = use_env ? std::getenv("RISKSPACE_PACKAGE_PATH") : nullptr;
+    if (env)
+      for (const auto& d : splitColons(env)) dirs.push_back(d);
+    std::string looked;
+    for (const auto& d : dirs) {
+      const fs::path dir(d);
+      std::vector<fs::path> roots{dir / name};  // a folder holding the package
+      fs::path norm = dir.lexically_normal();
+      if (norm.filename().empty()) norm = norm.parent_path();
+      if (norm.filename() == name) roots.push_back(dir);  // the package itself
+      for (const fs::path& root : roots) {
+        looked += (looked.empty() ? "" : ", ") + root.string();
+        if (!fs::is_directory(root, ec)) continue;
+        const fs::path f = root / inner;
+        if (fs::is_regular_file(f, ec)) return f.string();
+        throw InputError(urdf_source, line, field, uri,
+                         "package '" + name + "' is " + root.string() + ", but it has no file " + inner);
+      }
+    }
+    std::string where = dirs.empty() ? std::string("no package folders are given") : "looked in: " + looked;
+    throw InputError(urdf_source, line, field, uri,
+                     "package '" + name + "' not found (" + where +
+                         "); give the folder that holds it with --package-path, UrdfOptions::package_path, the sidecar's "
+                         "package_path or RISKSPACE_PACKAGE_PATH");
+  }
+  std::string path = uri;
+  if (uri.rfind(file, 0) == 0) path = uri.substr(file.size());
+  else if (uri.find("://") != std::string::npos)
+    throw InputError(urdf_source, line, field, uri, "unsupported URI scheme (expected package://, file:// or a path)");
+  fs::path p(path);
+  if (p.is_relative()) p = fs::path(urdf_dir) / p;
+  if (!fs::is_regular_file(p, ec)) throw InputError(urdf_source, line, field, uri, "no mesh file at " + p.string());
+  return p.string();
+}
+
+std::vector<Model::DisabledPair> loadSrdfDisabledPairs(const std::string& path, const std::vector<std::string>& link_names) {
+  const std::string xml = readFile(path, "srdf");
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) throw InputError(path, doc.ErrorRow(), "XML", "", std::string("malformed XML: ") + doc.ErrorDesc());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (!robot) throw InputError(path, 1, "XML", "", "no <robot> root element (an SRDF's root is <robot>)");
+  const std::set<std::string> links(link_names.begin(), link_names.end());
+  std::vector<Model::DisabledPair> out;
+  for (const TiXmlElement* e = robot->FirstChildElement("disable_collisions"); e; e = e->NextSiblingElement("disable_collisions")) {
+    Model::DisabledPair p;
+    for (const char* attr : {"link1", "link2"}) {
+      const char* v = e->Attribute(attr);
+      const std::string field = std::string("<disable_collisions> ") + attr;
+      if (!v || !*v) throw InputError(path, e->Row(), field, "", "missing link name");
+      if (!links.count(v)) throw InputError(path, e->Row(), field, v, "no link with this name in the robot");
+      (std::string(attr) == "link1" ? p.link_a : p.link_b) = v;
+    }
+    const char* reason = e->Attribute("reason");
+    p.reason = std::string("srdf") + (reason ? ": " + std::string(reason) : "");
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+std::string linkProtection(const Model& model, int link) {
+  const Link& l = model.link(link);
+  if (!l.bodies.empty()) {
+    std::vector<std::string> froms;
+    for (const auto& b : l.bodies)
+      if (std::find(froms.begin(), froms.end(), b.from) == froms.end()) froms.push_back(b.from);
+    std::string out;
+    for (const auto& f : froms) out += (out.empty() ? "" : "; ") + f;
+    return out;
+  }
+  const std::string note = "link '" + l.name + "': " + kUnprotectedNote;
+  for (const auto& w : model.warnings())
+    if (w == note) return "unprotected (listed in the sidecar)";
+  return l.joint.type == JointType::Fixed ? "no bodies (fixed to its parent)" : "no bodies";
+}
 
 Model loadUrdfString(const std::string& xml, const std::string& source, const std::optional<std::string>& sidecar_yaml,
                      const std::string& sidecar_source) {
+  return loadUrdfString(xml, source, sidecar_yaml, sidecar_source, UrdfOptions{});
+}
+
+Model loadUrdfString(const std::string& xml, const std::string& source, const std::optional<std::string>& sidecar_yaml,
+                     const std::string& sidecar_source, const UrdfOptions& options) {
+  namespace fs = std::filesystem;
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error())
@@ -335,9 +475,17 @@ Model loadUrdfString(const std::string& xml, const std::string& source, const st
   ModelBuilder builder(robot_name ? robot_name : um->getName(), source);
 
   std::set<std::string> mesh_links;
+  std::vector<std::string> link_order;
+  std::map<std::string, std::vector<MeshRef>> link_meshes;
+  std::map<std::string, std::vector<CollisionBody>> link_primitives;
+  std::map<std::string, std::vector<int>> mesh_lines;
   // Links in document order (urdfdom keeps them in a map).
   for (const TiXmlElement* le = robot->FirstChildElement("link"); le; le = le->NextSiblingElement("link")) {
     const std::string lname = le->Attribute("name");
+    link_order.push_back(lname);
+    for (const TiXmlElement* c = le->FirstChildElement("collision"); c; c = c->NextSiblingElement("collision"))
+      if (const TiXmlElement* g = c->FirstChildElement("geometry"))
+        if (const TiXmlElement* m = g->FirstChildElement("mesh")) mesh_lines[lname].push_back(m->Row());
     const urdf::LinkConstSharedPtr ul = um->getLink(lname);
     if (!ul) throw InputError(source, le->Row(), "link '" + lname + "'", lname, "urdfdom did not keep this link");
     Link link;
@@ -354,7 +502,7 @@ Model loadUrdfString(const std::string& xml, const std::string& source, const st
         case urdf::Joint::REVOLUTE: j.type = JointType::Revolute; j.limits.has_position = true; break;
         case urdf::Joint::CONTINUOUS: j.type = JointType::Revolute; j.limits.has_position = false; break;
         case urdf::Joint::PRISMATIC: j.type = JointType::Prismatic; j.limits.has_position = true; break;
-        case urdf::Joint::FIXED: j.type = JointType::Fixed; break;
+        case urdf::Joint::FIXED: j.type = JointType::Fixed; j.axis = Eigen::Vector3d::UnitZ(); break;
         default:
           throw InputError(source, line, "joint '" + uj->name + "' type", "", "joint type not supported");
       }
@@ -383,20 +531,75 @@ Model loadUrdfString(const std::string& xml, const std::string& source, const st
       link.inertial.inertia = p.linear() * I * p.linear().transpose();
     }
     bool had_mesh = false;
-    link.bodies = convertCollision(*ul, builder, &had_mesh);
-    if (had_mesh) mesh_links.insert(lname);
+    std::vector<MeshRef> meshes;
+    link.bodies = convertCollision(*ul, builder, &had_mesh, &meshes);
+    if (had_mesh) {
+      mesh_links.insert(lname);
+      link_meshes[lname] = std::move(meshes);
+      link_primitives[lname] = link.bodies;
+    }
     builder.addLink(std::move(link), line);
   }
 
-  std::set<std::string> replaced;
-  if (sidecar_yaml) replaced = detail::applySidecar(builder, *sidecar_yaml, sidecar_source.empty() ? "sidecar" : sidecar_source);
-  for (const auto& l : mesh_links) {
-    if (replaced.count(l))
+  const std::string sidecar_name = sidecar_source.empty() ? "sidecar" : sidecar_source;
+  detail::SidecarExtras extras;
+  if (sidecar_yaml) extras = detail::applySidecar(builder, *sidecar_yaml, sidecar_name);
+  const fs::path sidecar_dir = fs::path(sidecar_source).parent_path();
+  auto besideSidecar = [&](const std::string& p) {
+    const fs::path q(p);
+    return (q.is_relative() ? sidecar_dir / q : q).string();
+  };
+  std::vector<std::string> package_path = options.package_path;
+  for (const auto& d : extras.package_path) package_path.push_back(besideSidecar(d));
+  const std::string urdf_dir = !options.urdf_dir.empty() ? options.urdf_dir : fs::path(source).parent_path().string();
+  const bool fit_over_sidecar = options.fit_meshes || extras.fit_meshes;
+
+  for (const auto& l : link_order) {
+    if (!mesh_links.count(l)) continue;
+    if (extras.replaced.count(l) && !fit_over_sidecar) {
       builder.addWarning("link '" + l + "': mesh collision geometry skipped; the sidecar's bodies replace it");
-    else
-      builder.addWarning("link '" + l + "': mesh collision geometry skipped and no sidecar bodies given: the link has no collision bodies");
+      continue;
+    }
+    MeshFit fit = options.mesh_fit.value_or(MeshFit{});
+    if (auto it = extras.mesh_fit.find(""); it != extras.mesh_fit.end()) fit = it->second;
+    if (auto it = extras.mesh_fit.find(l); it != extras.mesh_fit.end()) fit = it->second;
+    // Fitted bodies join the link's primitives (or replace the sidecar's bodies when asked to fit over them).
+    std::vector<CollisionBody> bodies = link_primitives[l];
+    const auto& refs = link_meshes[l];
+    const auto& lines = mesh_lines[l];
+    for (size_t k = 0; k < refs.size(); ++k) {
+      const MeshRef& m = refs[k];
+      const int line = k < lines.size() ? lines[k] : checker.linkLine(l);
+      const std::string field = "link '" + l + "' <collision> <mesh> filename";
+      const std::string path =
+          resolveMeshUri(m.uri, urdf_dir, package_path, options.use_package_path_env, source, line, field);
+      TriangleMesh mesh = loadMesh(path, field + " '" + m.uri + "' (" + source + ":" + std::to_string(line) + ")",
+                                   options.mesh_limits);
+      for (auto& v : mesh.vertices) v = m.pose * m.scale.cwiseProduct(v);
+      for (Shape& s : fitMesh(mesh, fit))
+        bodies.push_back(CollisionBody{"", std::move(s), "fitted " + fitName(fit) + " from mesh " + m.uri});
+    }
+    builder.setBodies(l, std::move(bodies));
   }
-  return builder.build();
+
+  std::vector<std::string> srdfs;
+  if (!extras.srdf.empty()) srdfs.push_back(besideSidecar(extras.srdf));
+  if (!options.srdf_path.empty()) srdfs.push_back(options.srdf_path);
+  for (const auto& srdf : srdfs)
+    for (const auto& p : loadSrdfDisabledPairs(srdf, link_order)) builder.disableCollision(p.link_a, p.link_b, p.reason);
+  for (const auto& l : extras.unprotected) builder.addWarning("link '" + l + "': " + kUnprotectedNote);
+
+  Model model = builder.build();
+  // A link that moves and has no bodies leaves part of the robot unprotected: an error, unless listed.
+  for (const Link& link : model.links()) {
+    if (link.parent < 0 || link.joint.type == JointType::Fixed || !link.bodies.empty() || extras.unprotected.count(link.name))
+      continue;
+    throw InputError(source, checker.linkLine(link.name), "link '" + link.name + "'", link.name,
+                     "the link moves (joint '" + link.joint.name +
+                         "') but has no collision bodies: give it <collision> geometry or sidecar `collision` bodies, "
+                         "or list it in the sidecar's `unprotected` to leave it unprotected on purpose");
+  }
+  return model;
 }
 
 Model loadUrdf(const std::string& path, const UrdfOptions& options) {
@@ -416,7 +619,7 @@ Model loadUrdf(const std::string& path, const UrdfOptions& options) {
       }
     }
   }
-  return loadUrdfString(xml, path, sidecar, sidecar_path);
+  return loadUrdfString(xml, path, sidecar, sidecar_path, options);
 }
 
 }  // namespace riskspace

@@ -37,7 +37,11 @@ class LiveFault : public std::runtime_error {
   int status_;
 };
 
-/// `riskspace info ROBOT [--q v1,...,vn] [--json]`
+/// `--package-path DIR[:DIR...]` for a command that loads robots: the folders where `package://NAME/` mesh
+/// URIs are looked for, ahead of RISKSPACE_PACKAGE_PATH (it is put in front of that variable for this process).
+void addPackagePathOption(CLI::App* cmd);
+
+/// `riskspace info ROBOT [--q v1,...,vn] [--json] [--package-path DIRS] [--srdf FILE] [--fit-meshes] [--mesh-fit F]`
 void addInfoCommand(CLI::App& app);
 /// `riskspace run SCENARIO -o DIR [--set key=value ...]`
 void addRunCommand(CLI::App& app);

@@ -1,6 +1,7 @@
 // `riskspace info`: what a robot model contains, and where its links are for a configuration.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include "riskspace/format.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/robots.hpp"
+#include "riskspace/urdf.hpp"
 
 namespace riskspace::cli {
 namespace {
@@ -23,7 +25,29 @@ struct InfoOptions {
   std::string robot;
   std::string q;
   bool json = false;
+  std::string srdf, mesh_fit, sidecar;
+  bool fit_meshes = false;
 };
+
+MeshFit parseMeshFitFlag(const std::string& text) {
+  MeshFit f;
+  if (text == "capsule") return f;
+  if (text == "convex") {
+    f.kind = MeshFit::Kind::Convex;
+    return f;
+  }
+  if (text.rfind("capsules:", 0) == 0) {
+    char* end = nullptr;
+    const std::string n = text.substr(9);
+    const long k = std::strtol(n.c_str(), &end, 10);
+    if (end != n.c_str() && *end == '\0' && k >= 1 && k <= 16) {
+      f.kind = MeshFit::Kind::Capsules;
+      f.count = static_cast<int>(k);
+      return f;
+    }
+  }
+  throw InputError("command line", 0, "--mesh-fit", text, "expected capsule, convex or capsules:K (K from 1 to 16)");
+}
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -155,6 +179,14 @@ json modelJson(const Model& model) {
   j["joints"] = joints;
   j["links"] = links;
   j["collision_bodies"] = bodies;
+  json protection = json::array();
+  for (int i = 0; i < model.numLinks(); ++i)
+    protection.push_back(json{{"link", model.link(i).name}, {"protection", linkProtection(model, i)}});
+  j["link_protection"] = protection;
+  json disabled = json::array();
+  for (const auto& d : model.disabledCollisions())
+    disabled.push_back(json{{"link_a", d.link_a}, {"link_b", d.link_b}, {"reason", d.reason}});
+  j["disabled_collisions"] = disabled;
   j["warnings"] = model.warnings();
   return j;
 }
@@ -186,6 +218,14 @@ void printText(const Model& model, const Eigen::VectorXd* q, const KinematicsWor
     for (const CollisionBody& b : l.bodies)
       std::printf("  %-22s %-26s %-8s %s\n", l.name.c_str(), b.name.c_str(), shapeKindName(b.shape),
                   shapeText(b.shape).c_str());
+  std::printf("\nprotection (what covers each link)\n");
+  for (int i = 0; i < model.numLinks(); ++i)
+    std::printf("  %-22s %s\n", model.link(i).name.c_str(), linkProtection(model, i).c_str());
+  if (!model.disabledCollisions().empty()) {
+    std::printf("\nself-collision pairs not checked\n");
+    for (const auto& d : model.disabledCollisions())
+      std::printf("  %-22s %-22s %s\n", d.link_a.c_str(), d.link_b.c_str(), d.reason.c_str());
+  }
   if (!model.warnings().empty()) {
     std::printf("\nwarnings\n");
     for (const auto& w : model.warnings()) std::printf("  %s\n", w.c_str());
@@ -205,7 +245,12 @@ void printText(const Model& model, const Eigen::VectorXd* q, const KinematicsWor
 }
 
 void runInfo(const InfoOptions& opt) {
-  const Model model = loadRobot(opt.robot);
+  UrdfOptions uo;
+  uo.srdf_path = opt.srdf;
+  uo.fit_meshes = opt.fit_meshes;
+  uo.sidecar_path = opt.sidecar;
+  if (!opt.mesh_fit.empty()) uo.mesh_fit = parseMeshFitFlag(opt.mesh_fit);
+  const Model model = loadRobot(opt.robot, uo);
   std::unique_ptr<KinematicsWorkspace> ws;
   Eigen::VectorXd q;
   if (!opt.q.empty()) {
@@ -242,7 +287,25 @@ void addInfoCommand(CLI::App& app) {
   cmd->add_option("robot", opt->robot, "built-in robot (" + names + ") or path to a URDF or DH YAML file")->required();
   cmd->add_option("--q", opt->q, "joint positions v1,...,vn (or 'home', 'zero'): print the world pose of every link");
   cmd->add_flag("--json", opt->json, "machine-readable output (schema: docs/cli.md)");
+  addPackagePathOption(cmd);
+  cmd->add_option("--sidecar", opt->sidecar, "a URDF robot's sidecar file in place of its own");
+  cmd->add_option("--srdf", opt->srdf, "an SRDF whose <disable_collisions> pairs are not checked for self-collision");
+  cmd->add_flag("--fit-meshes", opt->fit_meshes,
+                "fit bodies to the URDF's collision meshes also where the sidecar gives the link's bodies");
+  cmd->add_option("--mesh-fit", opt->mesh_fit, "how bodies are fitted to a mesh: capsule (default), convex or capsules:K");
   cmd->callback([opt] { runInfo(*opt); });
+}
+
+void addPackagePathOption(CLI::App* cmd) {
+  cmd->add_option_function<std::string>(
+      "--package-path",
+      [](const std::string& dirs) {
+        const char* old = std::getenv("RISKSPACE_PACKAGE_PATH");
+        const std::string value = old && *old ? dirs + ":" + old : dirs;
+        ::setenv("RISKSPACE_PACKAGE_PATH", value.c_str(), 1);
+      },
+      "DIR[:DIR...]: where package://NAME/ mesh URIs are looked for (a folder holding NAME/, or NAME itself), "
+      "ahead of RISKSPACE_PACKAGE_PATH");
 }
 
 }  // namespace riskspace::cli

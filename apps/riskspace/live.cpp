@@ -122,6 +122,7 @@ void addLiveCommand(CLI::App& app) {
   cmd->add_option("--priority", o->priority, "SCHED_FIFO priority of the control thread")->check(CLI::Range(1, 99));
   cmd->add_flag("--strict", o->strict, "Exit 4 when the run has safety violations");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress line");
+  addPackagePathOption(cmd);
   cmd->callback([o] {
     ScenarioOverrides sets;
     for (const auto& s : o->sets) sets.push_back(splitSet(s));

@@ -117,6 +117,7 @@ void addRobotSimCommand(CLI::App& app) {
   cmd->add_option("--script-port", o->script_port, "Port the program text is sent to (0: any free one)")->check(CLI::Range(0, 65535));
   cmd->add_option("--duration", o->duration, "Stop after this many seconds (0: until SIGINT or SIGTERM)");
   cmd->add_flag("-q,--quiet", o->quiet, "No status line every second");
+  addPackagePathOption(cmd);
   cmd->callback([o] { runRobotSim(*o); });
 }
 

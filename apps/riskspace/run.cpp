@@ -302,6 +302,7 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--set", o->sets, "override a scenario value: key=value (dotted keys, e.g. controller.sigma_threshold=0.001)");
   cmd->add_flag("-q,--quiet", o->quiet, "no progress bar and no summary table");
   cmd->add_flag("--strict", o->strict, "exit with status 4 when the run has a safety violation (contact, self contact, joint limit)");
+  addPackagePathOption(cmd);
   cmd->callback([o] { runOne(*o); });
 }
 
@@ -312,6 +313,7 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_option("--set", o->sets, "key=v1,v2,...: one axis of the grid (repeat for more axes)")->required();
   cmd->add_option("-o,--output", o->out, "folder for the runs and sweep.csv")->required();
   cmd->add_option("-j,--jobs", o->jobs, "parallel runs (default: all cores)");
+  addPackagePathOption(cmd);
   cmd->callback([o] { runSweep(*o); });
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "riskspace/model.hpp"
+#include "riskspace/urdf.hpp"
 
 namespace riskspace {
 
@@ -25,6 +26,9 @@ const std::string& builtinRobotFile(const std::string& file_name);
 
 /// A built-in name, or a path to a URDF (.urdf, .xml) or DH table (.yaml, .yml).
 Model loadRobot(const std::string& name_or_path);
+/// The same with URDF load options (package path, mesh fitting, SRDF; sidecar_path names another
+/// sidecar); a DH table takes none of them.
+Model loadRobot(const std::string& name_or_path, const UrdfOptions& options);
 
 /// A robot and, when it came from a URDF, that URDF's text and name (for plants that read URDF).
 struct LoadedRobot {

@@ -88,6 +88,10 @@ struct RunInfo {
     std::vector<std::string> segments, notes;
   };
   std::vector<Human> humans;
+  struct LinkBodies {
+    std::string link, protection;  ///< protection: linkProtection (urdf.hpp)
+  };
+  std::vector<LinkBodies> links;  ///< every robot link and what protects it
 };
 
 /// timeseries.csv by column: every numeric column as one value per row (an empty cell is NaN; "inf",

@@ -6,7 +6,7 @@
 #                     consumer project in WORK_DIR against the package, checks that it got C++20 from the
 #                     targets and found the package where it should, and runs it. For core alone it also
 #                     checks what the executable links (its link line, NEEDED entries and ldd): none of
-#                     yaml-cpp, urdfdom, MuJoCo, TinyXML, console_bridge, riskspace_sim, riskspace_io. The
+#                     yaml-cpp, urdfdom, assimp, qhull, MuJoCo, TinyXML, console_bridge, riskspace_sim, riskspace_io. The
 #                     umbrella consumer runs the same check and must see yaml-cpp and urdfdom there, so the
 #                     check is known to see them.
 # Also: -DSOURCE_DIR=... -DBUILD_DIR=... -DPREFIX=... -DWORK_DIR=... -DCXX=<compiler> -DREADELF=... -DLDD=...
@@ -84,7 +84,7 @@ run(${CMAKE_COMMAND} --build ${WORK_DIR})
 run(${WORK_DIR}/${target})
 
 # What the executable links. `forbidden` are library names; each hit is reported with where it was seen.
-set(forbidden yaml-cpp urdfdom mujoco tinyxml console_bridge riskspace_sim riskspace_io)
+set(forbidden yaml-cpp urdfdom assimp qhull mujoco tinyxml console_bridge riskspace_sim riskspace_io)
 set(exe ${WORK_DIR}/${target})
 set(hits "")
 # 1. The link command CMake generated (the paths of this checkout and of the work folders removed first,
