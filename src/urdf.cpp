@@ -576,6 +576,9 @@ Model loadUrdfString(const std::string& xml, const std::string& source, const st
       TriangleMesh mesh = loadMesh(path, field + " '" + m.uri + "' (" + source + ":" + std::to_string(line) + ")",
                                    options.mesh_limits);
       for (auto& v : mesh.vertices) v = m.pose * m.scale.cwiseProduct(v);
+      if (m.scale.prod() < 0)  // a mirroring scale turns the triangles inside out: keep them facing out
+        for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+      if (options.meshes_out) (*options.meshes_out)[l].push_back(mesh);
       for (Shape& s : fitMesh(mesh, fit))
         bodies.push_back(CollisionBody{"", std::move(s), "fitted " + fitName(fit) + " from mesh " + m.uri});
     }

@@ -23,6 +23,7 @@ endfunction()
 
 riskspace_test(model_test SOURCES model_test.cpp LABELS unit)
 riskspace_test(urdf_test SOURCES urdf_test.cpp LABELS unit)
+riskspace_test(mesh_test SOURCES mesh_test.cpp LABELS mesh)
 riskspace_test(dh_test SOURCES dh_test.cpp LABELS unit)
 riskspace_test(kinematics_test SOURCES kinematics_test.cpp LABELS unit ALLOC)
 riskspace_test(kinematics_fd_test SOURCES kinematics_fd_test.cpp LABELS fd)

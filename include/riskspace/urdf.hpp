@@ -16,6 +16,7 @@
 // Errors are InputError naming the file, the line, the element and the value.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +46,9 @@ struct UrdfOptions {
   /// Folder that mesh paths relative to the URDF are relative to; empty: the URDF file's folder.
   std::string urdf_dir;
   MeshLimits mesh_limits;
+  /// When given, receives the meshes read for each link, in the link frame (URDF origin and scale applied),
+  /// for checks and tools.
+  std::map<std::string, std::vector<TriangleMesh>>* meshes_out = nullptr;
 };
 
 /// Loads a URDF file (and its sidecar).
