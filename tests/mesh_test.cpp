@@ -337,6 +337,7 @@ TEST(MeshRobots, MovingLinkWithoutBodiesIsAnErrorUnlessListed) {
   <joint name="fix" type="fixed"><parent link="arm"/><child link="tip"/><axis xyz="0 0 0"/></joint>
 </robot>)";
   const std::string urdf = writeFile("bare/bare.urdf", xml);
+  fs::remove(tempDir() / "bare/bare.riskspace.yaml");  // from an earlier run
   try {
     loadUrdf(urdf);
     FAIL() << "no error";

@@ -80,12 +80,23 @@ TEST(Urdf, Ur5eWithSidecar) {
   EXPECT_NEAR(m.home()[1], -M_PI / 2, 1e-15);
 }
 
-TEST(Urdf, Ur5eWithoutSidecarHasNoBodiesAndSaysSo) {
-  const Model m = loadUrdfString(ur5eXml(), "ur5e.urdf");
-  EXPECT_EQ(m.numBodies(), 0);
-  int warnings = 0;
-  for (const auto& w : m.warnings()) warnings += w.find("no collision bodies") != std::string::npos;
-  EXPECT_EQ(warnings, 7);
+TEST(Urdf, Ur5eWithoutSidecarReadsItsMeshesOrSaysWhereItLooked) {
+  // No package path: the first mesh's package:// does not resolve (the links would be unprotected).
+  try {
+    loadUrdfString(ur5eXml(), "ur5e.urdf", std::nullopt, "", UrdfOptions{{}, true, {}, false});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "ur5e.urdf");
+    EXPECT_EQ(e.value(), "package://ur_description/meshes/ur5e/collision/base.stl");
+    EXPECT_EQ(e.field(), "link 'base_link_inertia' <collision> <mesh> filename");
+  }
+  // With the package path: one fitted capsule per mesh.
+  UrdfOptions o;
+  o.package_path = {std::string(RISKSPACE_SOURCE_DIR) + "/data/robots/meshes"};
+  const Model m = loadUrdfString(ur5eXml(), "ur5e.urdf", std::nullopt, "", o);
+  EXPECT_EQ(m.numBodies(), 7);
+  for (const Link& l : m.links())
+    for (const auto& b : l.bodies) EXPECT_EQ(b.from.rfind("fitted capsule from mesh package://ur_description/", 0), 0u) << b.from;
 }
 
 TEST(Urdf, PandaCylindersWithEndSpheresBecomeCapsules) {
@@ -143,7 +154,8 @@ TEST(Urdf, SidecarNextToTheFileIsFound) {
   EXPECT_EQ(m.source(), urdf);
   UrdfOptions no_sidecar;
   no_sidecar.use_sidecar = false;
-  EXPECT_EQ(loadUrdf(urdf, no_sidecar).numBodies(), 0);
+  no_sidecar.package_path = {std::string(RISKSPACE_SOURCE_DIR) + "/data/robots/meshes"};
+  EXPECT_EQ(loadUrdf(urdf, no_sidecar).numBodies(), 7);  // fitted to the meshes instead
 }
 
 // ---- bad input: every error names the file, the line, the element and the value --------------
