@@ -99,6 +99,17 @@ TEST(MeshFit, EveryShippedMeshInsideItsFittedBodies) {
     const auto three = fitCapsules(mesh, 3);
     EXPECT_GE(three.size(), 2u) << f;
     expectInside(mesh.vertices, three, f.filename().string() + " 3 capsules");
+    // k capsules cover the triangles too, not only the vertices: points on every triangle (the centroid,
+    // the edge midpoints, points near each corner) lie inside.
+    std::vector<Eigen::Vector3d> on_faces;
+    for (const auto& t : mesh.triangles) {
+      const Eigen::Vector3d& a = mesh.vertices[static_cast<size_t>(t[0])];
+      const Eigen::Vector3d& b = mesh.vertices[static_cast<size_t>(t[1])];
+      const Eigen::Vector3d& c3 = mesh.vertices[static_cast<size_t>(t[2])];
+      on_faces.insert(on_faces.end(), {(a + b + c3) / 3, (a + b) / 2, (b + c3) / 2, (a + c3) / 2, 0.8 * a + 0.1 * (b + c3),
+                                       0.8 * b + 0.1 * (a + c3), 0.8 * c3 + 0.1 * (a + b)});
+    }
+    expectInside(on_faces, three, f.filename().string() + " 3 capsules, points on the triangles");
     // The hull's vertices are mesh vertices, and fewer.
     EXPECT_LE(hull.size(), mesh.vertices.size());
   }
@@ -247,9 +258,9 @@ TEST(MeshFit, Ur5eFittedAgainstSidecar) {
   const Model fitted = loadUrdf((kData / "ur5e.urdf").string(), o);
   const Model sidecar = loadBuiltinRobot("ur5e");
   ASSERT_EQ(meshes.size(), 7u);
-  std::printf("| link | mesh vertices | mesh hull volume [l] | sidecar capsules volume [l] | fitted capsule volume [l] | fitted / sidecar | largest vertex outside the sidecar capsules [mm] | vertices outside the sidecar |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
-  double total_s = 0, total_f = 0, total_h = 0;
+  std::printf("| link | mesh vertices | mesh hull volume [l] | sidecar capsules volume [l] | fitted capsule volume [l] | fitted / sidecar | 3 fitted capsules volume [l] | largest vertex outside the sidecar capsules [mm] | vertices outside the sidecar |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  double total_s = 0, total_f = 0, total_h = 0, total_3 = 0;
   for (const Link& l : fitted.links()) {
     if (!meshes.count(l.name)) continue;
     std::vector<Eigen::Vector3d> verts;
@@ -270,18 +281,29 @@ TEST(MeshFit, Ur5eFittedAgainstSidecar) {
       outside += best > 0;
     }
     const double vs = unionVolume(sc, 0.002), vf = capsuleVolume(fc[0]);
+    TriangleMesh whole;
+    for (const auto& m : meshes[l.name]) {
+      const int base = static_cast<int>(whole.vertices.size());
+      whole.vertices.insert(whole.vertices.end(), m.vertices.begin(), m.vertices.end());
+      for (auto t : m.triangles) whole.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    }
+    const auto three = fitCapsules(whole, 3);
+    expectInside(verts, three, l.name + " 3 capsules");
+    const double v3 = unionVolume(three, 0.002);
+    total_3 += v3;
     // The grid estimate is good to about 2 % on the fitted capsule, whose volume is known exactly.
     EXPECT_NEAR(unionVolume(fc, 0.002), vf, 0.02 * vf) << l.name;
     EXPECT_GE(vf, hull);
     total_s += vs;
     total_f += vf;
     total_h += hull;
-    std::printf("| %s | %zu | %s | %s | %s | %s | %s | %ld of %zu |\n", l.name.c_str(), verts.size(),
+    std::printf("| %s | %zu | %s | %s | %s | %s | %s | %s | %ld of %zu |\n", l.name.c_str(), verts.size(),
                 formatFixed(hull * 1e3, 2).c_str(), formatFixed(vs * 1e3, 2).c_str(), formatFixed(vf * 1e3, 2).c_str(),
-                formatFixed(vf / vs, 2).c_str(), formatFixed(gap * 1e3, 1).c_str(), outside, verts.size());
+                formatFixed(vf / vs, 2).c_str(), formatFixed(v3 * 1e3, 2).c_str(), formatFixed(gap * 1e3, 1).c_str(), outside,
+                verts.size());
   }
-  std::printf("| all | | %s | %s | %s | %s | | |\n", formatFixed(total_h * 1e3, 2).c_str(), formatFixed(total_s * 1e3, 2).c_str(),
-              formatFixed(total_f * 1e3, 2).c_str(), formatFixed(total_f / total_s, 2).c_str());
+  std::printf("| all | | %s | %s | %s | %s | %s | | |\n", formatFixed(total_h * 1e3, 2).c_str(), formatFixed(total_s * 1e3, 2).c_str(),
+              formatFixed(total_f * 1e3, 2).c_str(), formatFixed(total_f / total_s, 2).c_str(), formatFixed(total_3 * 1e3, 2).c_str());
 }
 
 TEST(MeshRobots, PandaFromMeshesRunsAScenarioWithEveryLinkProtected) {
