@@ -560,6 +560,11 @@ Model loadUrdfString(const std::string& xml, const std::string& source, const st
       builder.addWarning("link '" + l + "': mesh collision geometry skipped; the sidecar's bodies replace it");
       continue;
     }
+    if (extras.unprotected.count(l) && !extras.replaced.count(l)) {
+      builder.addWarning("link '" + l + "': mesh collision geometry not read: the sidecar lists the link in `unprotected`");
+      builder.setBodies(l, {});
+      continue;
+    }
     MeshFit fit = options.mesh_fit.value_or(MeshFit{});
     if (auto it = extras.mesh_fit.find(""); it != extras.mesh_fit.end()) fit = it->second;
     if (auto it = extras.mesh_fit.find(l); it != extras.mesh_fit.end()) fit = it->second;

@@ -642,10 +642,11 @@ TEST(ScenarioRobot, LimitsAndSidecarCanBeOverriddenWithoutCopyingTheRobot) {
               {3, "robot.sidecar", "nowhere.yaml", "no such sidecar file"});
   expectError(doc({"robot:", "  modl: ur5e", "duration: 1"}), {2, "robot.modl", "modl", "did you mean 'model'?"});
 
-  // Another sidecar: the built-in URDF with two capsules only.
+  // Another sidecar: the built-in URDF with two capsules only (the other links left without bodies on purpose).
   const fs::path dir = fs::temp_directory_path() / ("riskspace_sidecar_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "two.riskspace.yaml") << "flange: tool0\n"
+                                               "unprotected: [base_link_inertia, shoulder_link, wrist_1_link, wrist_2_link, wrist_3_link]\n"
                                                "collision:\n"
                                                "  upper_arm_link: [{type: capsule, a: [0, 0, 0.138], b: [-0.425, 0, 0.138], radius: 0.06}]\n"
                                                "  forearm_link: [{type: capsule, a: [0, 0, 0.007], b: [-0.3922, 0, 0.007], radius: 0.045}]\n";
