@@ -123,6 +123,7 @@ void addRobotSimCommand(CLI::App& app) {
                   "runs in real time (0: plain scheduling)")
       ->check(CLI::Range(0, 99));
   cmd->add_flag("-q,--quiet", o->quiet, "No status line every second");
+  addPackagePathOption(cmd);
   cmd->callback([o] { runRobotSim(*o); });
 }
 
