@@ -48,7 +48,8 @@ set(riskspace_core_sources
   avoidance.cpp
   timing.cpp
   human_skeleton.cpp
-  human.cpp)
+  human.cpp
+  human_placement.cpp)
 set(riskspace_sim_sources
   mujoco_plant.cpp
   simulator.cpp)
@@ -67,6 +68,8 @@ set(riskspace_io_sources
   human_recording_riskspace_csv.cpp
   human_recording_bvh.cpp
   human_recording_writer.cpp
+  human_recording_vendor.cpp
+  human_recording_json.cpp
   ${embedded_cpp})
 set(riskspace_live_sources
   skeleton_frame.cpp

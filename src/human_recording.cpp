@@ -2,6 +2,7 @@
 // readRecordingText, which check the options and hand the lines to the format's reader.
 #include "riskspace/human_recording.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -31,10 +32,31 @@ using detail::trim;
 RecordingFormat detectFormat(const std::vector<TextLine>& lines, const std::string& source) {
   const std::string ext = lower(std::filesystem::path(source).extension().string());
   if (ext == ".bvh") return RecordingFormat::Bvh;
+  // The vendors' CSVs by their first column (after any comments), the JSON formats by their keys.
+  bool comment = false;
   for (const TextLine& line : lines) {
     if (isBlank(line.text)) continue;
     const std::string_view t = trim(line.text);
-    if (t.front() == '#') return RecordingFormat::RiskspaceCsv;  // only the plain format has comments
+    if (t.front() == '#') {
+      comment = true;
+      continue;
+    }
+    const std::string_view first = splitCommas(t)[0];
+    if (first == "timestamp_usec") return RecordingFormat::AzureKinectCsv;
+    if (first == "timestamp_ns") return RecordingFormat::ZedCsv;
+    if (!comment && t.front() == '{') {
+      if (t.find("\"world_landmarks\"") != std::string_view::npos) return RecordingFormat::MediaPipeJsonl;
+      for (const TextLine& l : lines)
+        if (l.text.find("\"people\"") != std::string_view::npos) return RecordingFormat::OpenPoseJson;
+      throw InputError(source, line.number, "format", std::string(t.substr(0, 40)),
+                       "a JSON recording, but neither MediaPipe (world_landmarks) nor OpenPose (people); name the format");
+    }
+    break;
+  }
+  for (const TextLine& line : lines) {
+    if (isBlank(line.text)) continue;
+    const std::string_view t = trim(line.text);
+    if (t.front() == '#') return RecordingFormat::RiskspaceCsv;  // of the other formats, only the plain one has comments
     if (splitWhitespace(t)[0] == "HIERARCHY") return RecordingFormat::Bvh;
     if (t.find(',') != std::string_view::npos) {
       const std::vector<std::string_view> f = splitCommas(t);
@@ -48,8 +70,9 @@ RecordingFormat detectFormat(const std::vector<TextLine>& lines, const std::stri
     }
     throw InputError(source, line.number, "format", std::string(t.substr(0, 40)),
                      "cannot tell the recording format: expected a BVH file (HIERARCHY), a Kinect v2 CSV (101 "
-                     "comma-separated values a line), an OpenPose 3D text file (18 columns) or a riskspace CSV "
-                     "(a header 't,<joint>_x,...'); name the format");
+                     "comma-separated values a line), an OpenPose 3D text file (18 columns), a riskspace CSV "
+                     "(a header 't,<joint>_x,...'), an Azure Kinect or ZED CSV (a header 'timestamp_usec,...' or "
+                     "'timestamp_ns,...'), MediaPipe or OpenPose JSON; name the format");
   }
   throw InputError(source, 0, "file", "", "the file is empty");
 }
@@ -79,12 +102,44 @@ HumanRecording readRecordingText(const std::string& text, const std::string& sou
     case RecordingFormat::Bvh: return detail::readBvh(lines, std::move(rec), options.length_scale);
     case RecordingFormat::OpenPose3d: return detail::readOpenPose(lines, std::move(rec), options.frame_rate_hz);
     case RecordingFormat::RiskspaceCsv: return detail::readRiskspaceCsv(lines, std::move(rec));
+    case RecordingFormat::AzureKinectCsv: return detail::readAzureKinect(lines, std::move(rec), options);
+    case RecordingFormat::ZedCsv: return detail::readZed(lines, std::move(rec), options);
+    case RecordingFormat::MediaPipeJsonl: return detail::readMediaPipe(lines, std::move(rec), options);
+    case RecordingFormat::OpenPoseJson: return detail::readOpenPoseJson({{source, text}}, std::move(rec), options);
     default: break;
   }
   throw InputError(source, 0, "format", "", "unknown recording format");
 }
 
 HumanRecording readRecording(const std::string& path, const RecordingOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    // OpenPose's --write_json folder: one frame per file, in name order.
+    if (options.format != RecordingFormat::Auto && options.format != RecordingFormat::OpenPoseJson)
+      throw InputError(path, 0, "format", recordingFormatName(options.format), "a folder is read as OpenPose JSON (one frame per file)");
+    std::vector<std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(path))
+      if (e.is_regular_file() && lower(e.path().extension().string()) == ".json") files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw InputError(path, 0, "file", "", "the folder has no .json files (OpenPose JSON: one frame per file)");
+    if (options.frame_rate_hz < 0.0 || !std::isfinite(options.frame_rate_hz))
+      throw InputError(path, 0, "frame_rate_hz", formatNumber(options.frame_rate_hz), "expected a frame rate in Hz (> 0)");
+    if (options.length_scale < 0.0 || !std::isfinite(options.length_scale))
+      throw InputError(path, 0, "length_scale", formatNumber(options.length_scale),
+                       "expected metres per file unit (> 0), or 0 for the format's default");
+    std::vector<detail::JsonDocument> docs;
+    for (const std::string& f : files) {
+      std::ifstream in(f, std::ios::binary);
+      if (!in) throw InputError(f, 0, "file", "", "cannot open the file");
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      docs.push_back({f, ss.str()});
+    }
+    HumanRecording rec;
+    rec.source = path;
+    rec.format = recordingFormatName(RecordingFormat::OpenPoseJson);
+    return detail::readOpenPoseJson(docs, std::move(rec), options);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "file", "", "cannot open the file");
   std::ostringstream ss;

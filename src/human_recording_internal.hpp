@@ -1,8 +1,10 @@
 // Private to the human recording readers and writer: lines and fields of text as the readers split and
-// parse them, a frame as a reader fills it, the checks every format shares, and the four readers.
+// parse them, a frame as a reader fills it, the checks every format shares, the vendors' keypoint maps, and the
+// readers.
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -86,5 +88,49 @@ HumanRecording readOpenPose(const std::vector<TextLine>& lines, HumanRecording r
 HumanRecording readRiskspaceCsv(const std::vector<TextLine>& lines, HumanRecording rec);
 /// BVH; `length_scale` 0: the default for the skeleton (human_recording_bvh.cpp).
 HumanRecording readBvh(const std::vector<TextLine>& lines, HumanRecording rec, double length_scale);
+
+// ---- the vendors' skeletons (human_recording_vendor.cpp, human_recording_json.cpp) -------------------
+
+/// One way to get a canonical joint from a vendor's keypoints: the weighted sum of up to 4 of them (one
+/// keypoint with weight 1, or a midpoint). Its state is the least sure of theirs; it is there only when all are.
+struct VendorSource {
+  int n = 0;
+  int index[4] = {0, 0, 0, 0};
+  double weight[4] = {0, 0, 0, 0};
+};
+/// For each canonical joint, the ways to get it, the first that is there winning (empty: not provided).
+using VendorMap = std::array<std::vector<VendorSource>, kHumanJoints>;
+/// A vendor keypoint in one frame, in metres; `s` Missing for one the file says is not there.
+struct VendorSample {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  JointState s = JointState::Missing;
+};
+/// Which canonical joints `map` gives when the file has the keypoints `present`.
+std::array<bool, kHumanJoints> vendorHas(const VendorMap& map, const std::vector<bool>& present);
+/// Fills the canonical joints of `r` from one frame's keypoints; `fallbacks[j]` counts the frames where joint
+/// j came from a later way than the first.
+void mapVendorFrame(const std::vector<VendorSample>& samples, const VendorMap& map, const std::array<bool, kHumanJoints>& has,
+                    RawFrame& r, std::array<long, kHumanJoints>& fallbacks);
+/// The unit check of the vendors' formats: in each frame with at least 8 joints present, how far they spread
+/// around their centre (a person: about 0.3 to 1.2 m). A median spread outside 0.05 to 5 m is an InputError on
+/// `unit_field` (at `unit_line`): the file's unit is not the one read; a frame spreading 8 times more or less
+/// than the median is an InputError at its line, field "units".
+void checkUnits(const HumanRecording& rec, const std::vector<RawFrame>& raw, const std::string& unit_field, int unit_line,
+                const std::string& unit_text, double scale);
+/// 1 / the median interval of the frames' times (0 with fewer than 2 frames).
+double medianRate(const std::vector<RawFrame>& raw);
+
+/// Azure Kinect / Orbbec Femto body tracking CSV, ZED body tracking CSV (human_recording_vendor.cpp).
+HumanRecording readAzureKinect(const std::vector<TextLine>& lines, HumanRecording rec, const RecordingOptions& options);
+HumanRecording readZed(const std::vector<TextLine>& lines, HumanRecording rec, const RecordingOptions& options);
+/// MediaPipe Pose world landmarks as JSON lines (human_recording_json.cpp).
+HumanRecording readMediaPipe(const std::vector<TextLine>& lines, HumanRecording rec, const RecordingOptions& options);
+/// OpenPose BODY_25 JSON: one document per entry of `docs` (a file's text and its source name), or when
+/// `docs` has one entry that is not one JSON document, one per line (human_recording_json.cpp).
+struct JsonDocument {
+  std::string source;
+  std::string text;
+};
+HumanRecording readOpenPoseJson(const std::vector<JsonDocument>& docs, HumanRecording rec, const RecordingOptions& options);
 
 }  // namespace riskspace::detail

@@ -166,6 +166,7 @@ RunInfo describeRun(const SimulationConfig& c, const RiskSpace& space) {
     for (const auto& n : tr.notes()) out.notes.push_back(n);
     r.humans.push_back(std::move(out));
   }
+  for (const InputError& w : c.warnings) r.warnings.emplace_back(w.what());
   return r;
 }
 
@@ -205,6 +206,7 @@ std::string runJson(const RunInfo& r) {
                       {"segments", h.segments},
                       {"notes", h.notes}});
   j["humans"] = humans;
+  j["warnings"] = r.warnings;
   return j.dump(2) + "\n";
 }
 
@@ -458,6 +460,7 @@ RunInfo readRunInfo(const fs::path& p) {
     h.notes = f.strings(f.member(e, "notes"));
     info.humans.push_back(std::move(h));
   }
+  if (r.value->contains("warnings")) info.warnings = f.strings(f.member(r, "warnings"));
   return info;
 }
 

@@ -12,6 +12,7 @@
 #include "riskspace/errors.hpp"
 #include "riskspace/format.hpp"
 #include "riskspace/human.hpp"
+#include "riskspace/human_placement.hpp"
 #include "riskspace/human_recording.hpp"
 #include "riskspace/robots.hpp"
 #include "robot_yaml.hpp"
@@ -448,7 +449,7 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
   b.checkKeys({"name", "human", "buffer"});
   const YamlField h = b["human"];
   h.requireMap();
-  h.checkKeys({"file", "source", "clock", "format", "frame_rate", "length_scale", "sensor", "time_offset", "time_scale", "end", "prediction", "horizon", "measurement_noise", "velocity_noise",
+  h.checkKeys({"file", "source", "clock", "format", "frame_rate", "length_scale", "body_id", "sensor", "time_offset", "time_scale", "end", "prediction", "horizon", "measurement_noise", "velocity_noise",
                "latency", "velocity_time_constant", "acceleration_time_constant", "acceleration", "inferred", "inflate_by",
                "timeout", "radii", "segments"});
   // A recording (file:) or a live tracker (source: tcp://HOST:PORT, docs/live.md), not both.
@@ -456,7 +457,7 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
   if (live && h.has("file")) h["source"].failValue(h["source"].asString(), "a person comes from a recording (file) or a live source, not both");
   if (!live && !h.has("file")) h.fail("needs `file:` (a recording) or `source:` (a live tracker, tcp://HOST:PORT)");
   if (live)
-    for (const char* k : {"format", "frame_rate", "length_scale", "time_offset", "time_scale", "end"})
+    for (const char* k : {"format", "frame_rate", "length_scale", "body_id", "time_offset", "time_scale", "end"})
       if (h.has(k)) h[k].failValue(h[k].asString(), "applies to a recording (file:), not to a live source");
   if (!live && h.has("clock")) h["clock"].failValue(h["clock"].asString(), "applies to a live source (source:), not to a recording");
   RecordingOptions ro;
@@ -464,6 +465,11 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
     ro.format = choice<RecordingFormat>(h["format"]);
   if (h.has("frame_rate")) ro.frame_rate_hz = positive(h["frame_rate"]);
   if (h.has("length_scale")) ro.length_scale = positive(h["length_scale"]);
+  if (h.has("body_id")) {
+    const double id = nonNegative(h["body_id"]);
+    if (id != std::floor(id) || id > 1e15) h["body_id"].failValue(h["body_id"].asString(), "expected a body id: an integer >= 0");
+    ro.body_id = static_cast<long long>(id);
+  }
   HumanTrackOptions o;
   if (h.has("sensor")) o.placement.sensor = sensorPose(h["sensor"]);
   if (h.has("time_offset")) o.placement.time_offset = h["time_offset"].asDouble();
@@ -535,6 +541,22 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
   auto track = std::make_shared<const HumanTrack>(readRecording(path, ro), o, path);
   if (track->segments().empty())
     h.fail("the recording gives no body part to track (" + (track->notes().empty() ? std::string("no joints") : track->notes().back()) + ")");
+  // Is the placed person plausible? A warning per failed check, naming the field most likely at fault.
+  for (const PlacementCheck& pc : checkPlacement(track->recording(), o.placement.sensor, c.model.base().translation())) {
+    if (pc.ok) continue;
+    // The field: sensor.axes for an upside-down or lying person, sensor.xyz for a far one, else the file's unit.
+    auto field = [&](const char* key, const char* sub) -> std::pair<std::string, int> {
+      if (!h.has(key)) return {h.path() + "." + key, h.line()};
+      const YamlField k = h[key];
+      if (sub && k.isMap() && k.has(sub)) return {k[sub].path(), k[sub].line()};
+      return {k.path(), k.line()};
+    };
+    const auto [path_, line_] = pc.check == "head_above_pelvis" && pc.value < pc.low ? field("sensor", "axes")
+                                : pc.check == "distance"                             ? field("sensor", "xyz")
+                                : h.has("length_scale")                              ? field("length_scale", nullptr)
+                                                                                     : field("file", nullptr);
+    c.warnings.emplace_back(h.source(), line_, path_, formatNumber(pc.value), "person '" + name + "': " + pc.check + ": " + pc.message);
+  }
   for (const HumanSegmentSpec& sp : track->segments()) {
     const std::string body = name + "/" + humanSegmentName(sp.segment);
     if (c.scene.bodyIndex(body) >= 0) b["name"].failValue(name, "two environment bodies have the name " + body);
@@ -731,22 +753,36 @@ std::string overrideFieldPath(const std::string& key) {
 
 }  // namespace
 
+namespace {
+
+// An error (or warning) on a field an override set (or created) is not in the file: yaml-cpp marks the nodes
+// it parsed from the override's text as line 1, and new keys have no line (the enclosing map's would be
+// reported). Such errors get no line and name the override instead; others stay as they are.
+InputError attributed(const InputError& e, const std::string& source, const ScenarioOverrides& overrides) {
+  if (e.source() == source)
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
+      const std::string path = overrideFieldPath(it->first);
+      const std::string& f = e.field();
+      if (f == path || f.rfind(path + ".", 0) == 0 || f.rfind(path + "[", 0) == 0)
+        return InputError(source, 0, f, e.value(), e.problem() + " (from --set " + it->first + "=" + it->second + ")");
+    }
+  return e;
+}
+
+}  // namespace
+
 SimulationConfig loadScenarioString(const std::string& yaml, const std::string& source, const std::string& base_dir,
                                     const ScenarioOverrides& overrides, const LiveSources& live) {
   const YAML::Node doc = parseDocument(yaml, source, overrides, live);
   try {
-    return configFromDocument(doc, source, base_dir);
+    SimulationConfig c = configFromDocument(doc, source, base_dir);
+    for (InputError& w : c.warnings) w = attributed(w, source, overrides);
+    return c;
   } catch (const InputError& e) {
-    // A field an override set (or created) is not in the file: yaml-cpp marks the nodes it parsed from the
-    // override's text as line 1, and new keys have no line (the enclosing map's would be reported). Such
-    // errors get no line and name the override instead.
-    if (e.source() == source)
-      for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
-        const std::string path = overrideFieldPath(it->first);
-        const std::string& f = e.field();
-        if (f == path || f.rfind(path + ".", 0) == 0 || f.rfind(path + "[", 0) == 0)
-          throw InputError(source, 0, f, e.value(), e.problem() + " (from --set " + it->first + "=" + it->second + ")");
-      }
+    if (e.source() == source && !overrides.empty()) {
+      const InputError a = attributed(e, source, overrides);
+      if (a.line() != e.line() || a.problem() != e.problem()) throw a;
+    }
     throw;
   }
 }

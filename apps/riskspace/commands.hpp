@@ -25,6 +25,8 @@ std::string readText(const std::string& path);
 std::pair<std::string, std::string> splitSet(const std::string& s);  ///< "key=value"
 std::string fmt(double v, const char* unit = "");                   ///< 4 significant digits and a unit
 void printSummary(const SimulationSummary& s, const std::string& dir);
+/// The scenario loader's warnings on stderr; under --strict the first is thrown (exit 2, before any run).
+void loadWarnings(const SimulationConfig& config, bool strict);
 
 /// A live run ended by a fault: exit status 5 (the robot: lost, not following, safety stop) or 6 (no person
 /// came) (docs/live.md).

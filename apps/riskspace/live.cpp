@@ -120,7 +120,7 @@ void addLiveCommand(CLI::App& app) {
   cmd->add_flag("--no-realtime", o->no_realtime, "Plain scheduling (no SCHED_FIFO, memory lock or CPU pin)");
   cmd->add_option("--cpu", o->cpu, "CPU for the control thread (default: the last)");
   cmd->add_option("--priority", o->priority, "SCHED_FIFO priority of the control thread")->check(CLI::Range(1, 99));
-  cmd->add_flag("--strict", o->strict, "Exit 4 when the run has safety violations");
+  cmd->add_flag("--strict", o->strict, "The scenario's warnings are errors (exit 2, nothing is run); exit 4 when the run has safety violations");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress line");
   cmd->callback([o] {
     ScenarioOverrides sets;
@@ -133,6 +133,7 @@ void addLiveCommand(CLI::App& app) {
     }
     const std::string text = readText(o->scenario);
     SimulationConfig cfg = loadScenario(o->scenario, sets, live);
+    loadWarnings(cfg, o->strict);
     LiveOptions lo;
     lo.duration = o->duration > 0 ? o->duration : cfg.duration;
     lo.connect_timeout = o->connect_timeout;

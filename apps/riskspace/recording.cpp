@@ -24,18 +24,23 @@ struct RecordingCliOptions {
   std::string format = "auto";
   double rate = 0.0;
   double scale = 0.0;
+  long long body = -1;
   std::string output;
   bool json = false;
 };
 
+// The formats' names, "auto, kinect2_csv, ... or openpose_json".
+std::string formatNames() {
+  const auto& table = EnumNames<RecordingFormat>::table;
+  std::string s;
+  for (size_t i = 0; i < table.size(); ++i) s += (i == 0 ? "" : i + 1 == table.size() ? " or " : ", ") + std::string(table[i].name);
+  return s;
+}
+
 RecordingFormat parseFormat(const std::string& name) {
-  if (name == "auto") return RecordingFormat::Auto;
-  if (name == "kinect2_csv") return RecordingFormat::Kinect2Csv;
-  if (name == "bvh") return RecordingFormat::Bvh;
-  if (name == "openpose3d") return RecordingFormat::OpenPose3d;
-  if (name == "riskspace_csv") return RecordingFormat::RiskspaceCsv;
-  throw InputError("command line", 0, "--format", name,
-                   "expected auto, kinect2_csv, bvh, openpose3d or riskspace_csv");
+  for (const auto& e : EnumNames<RecordingFormat>::table)
+    if (name == e.name) return e.value;
+  throw InputError("command line", 0, "--format", name, "expected " + formatNames());
 }
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -68,6 +73,7 @@ void runRecording(const RecordingCliOptions& o) {
   options.format = parseFormat(o.format);
   options.frame_rate_hz = o.rate;
   options.length_scale = o.scale;
+  options.body_id = o.body;
   const HumanRecording rec = readRecording(o.file, options);
   const RecordingReport& r = rec.report;
   const auto counts = countJoints(rec);
@@ -138,11 +144,15 @@ void runRecording(const RecordingCliOptions& o) {
 void addRecordingCommand(CLI::App& app) {
   auto opt = std::make_shared<RecordingCliOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "recording", "Read a human recording (Kinect v2 CSV, BVH, OpenPose 3D, riskspace CSV): what it contains");
-  cmd->add_option("file", opt->file, "the recording")->required();
-  cmd->add_option("--format", opt->format, "auto (default), kinect2_csv, bvh, openpose3d or riskspace_csv");
-  cmd->add_option("--rate", opt->rate, "frame rate [Hz], for formats without timestamps (OpenPose 3D)");
-  cmd->add_option("--scale", opt->scale, "metres per file unit (BVH; default: CMU's 0.056444 for CMU files, else 1)");
+      "recording",
+      "Read a human recording (Kinect v2, Azure Kinect, ZED, MediaPipe, OpenPose, BVH, riskspace CSV): what it contains");
+  cmd->add_option("file", opt->file, "the recording (a folder: OpenPose JSON, one frame per file)")->required();
+  cmd->add_option("--format,--from", opt->format, formatNames() + " (default auto: from the extension and content)");
+  cmd->add_option("--rate", opt->rate, "frame rate [Hz], for formats without timestamps (OpenPose 3D, OpenPose JSON)");
+  cmd->add_option("--scale", opt->scale,
+                  "metres per file unit (default: the format's; BVH: CMU's 0.056444 for CMU files, else 1; Azure Kinect, "
+                  "OpenPose JSON: 0.001)");
+  cmd->add_option("--body", opt->body, "the body id to read from a file with several (Azure Kinect, ZED body_id; OpenPose person_id)");
   cmd->add_option("-o,--output", opt->output, "also write the recording in the plain riskspace CSV format");
   cmd->add_flag("--json", opt->json, "machine-readable output (schema: docs/human-formats.md)");
   cmd->callback([opt] { runRecording(*opt); });

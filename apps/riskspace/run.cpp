@@ -139,6 +139,14 @@ void printSummary(const SimulationSummary& s, const std::string& dir) {
                  s.safety_violations, s.safety_violations == 1 ? "" : "s");
 }
 
+void loadWarnings(const SimulationConfig& config, bool strict) {
+  for (const InputError& w : config.warnings) std::fprintf(stderr, "riskspace: warning: %s\n", w.what());
+  if (strict && !config.warnings.empty()) {
+    std::fprintf(stderr, "riskspace: --strict: the scenario's warnings are errors; nothing was run\n");
+    throw config.warnings.front();
+  }
+}
+
 namespace {
 
 struct RunOptions {
@@ -151,6 +159,7 @@ void runOne(const RunOptions& o) {
   ScenarioOverrides overrides;
   for (const auto& s : o.sets) overrides.push_back(splitSet(s));
   const SimulationConfig config = loadScenario(o.scenario, overrides);
+  loadWarnings(config, o.strict);
   const std::string text = resolvedScenarioText(readText(o.scenario), o.scenario, overrides);
   ProgressBar writer(o.out, text, !o.quiet && isatty(STDERR_FILENO));
   const SimulationSummary s = simulate(config, &writer);
@@ -196,7 +205,10 @@ void runSweep(const SweepOptions& o) {
   }
   const std::string text = readText(o.scenario);
   // Validate every point before running any.
-  for (const auto& g : grid) loadScenario(o.scenario, g);
+  for (size_t i = 0; i < grid.size(); ++i) {
+    const SimulationConfig config = loadScenario(o.scenario, grid[i]);
+    if (i == 0) loadWarnings(config, false);  // the first point's warnings (riskspace run SCENARIO checks one point)
+  }
   fs::create_directories(o.out);
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
   std::vector<SimulationSummary> results(grid.size());
@@ -301,7 +313,9 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("-o,--output", o->out, "run folder to write")->required();
   cmd->add_option("--set", o->sets, "override a scenario value: key=value (dotted keys, e.g. controller.sigma_threshold=0.001)");
   cmd->add_flag("-q,--quiet", o->quiet, "no progress bar and no summary table");
-  cmd->add_flag("--strict", o->strict, "exit with status 4 when the run has a safety violation (contact, self contact, joint limit)");
+  cmd->add_flag("--strict", o->strict,
+                "the scenario's warnings (a recorded person's placement checks) are errors (exit 2, nothing is run), and a "
+                "run with a safety violation (contact, self contact, joint limit) exits with status 4");
   cmd->callback([o] { runOne(*o); });
 }
 

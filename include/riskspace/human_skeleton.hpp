@@ -1,6 +1,6 @@
 // The canonical human skeleton and a recording of it: 21 joints, frames of their positions with how sure the
 // tracker was of each, and the report of what a reader found. The readers that fill a HumanRecording from a
-// file (Kinect v2, BVH, OpenPose 3D, riskspace CSV) are in riskspace/human_recording.hpp (riskspace::io); the
+// file (Kinect v2, Azure Kinect, ZED, MediaPipe, OpenPose, BVH, riskspace CSV) are in riskspace/human_recording.hpp (riskspace::io); the
 // body model and the sensing model that use one are in riskspace/human.hpp.
 //
 // Positions are in metres in the SENSOR's frame as the file gives them (the scenario places the sensor in
@@ -78,7 +78,7 @@ struct RecordingReport {
 
 struct HumanRecording {
   std::string source;  ///< file path
-  std::string format;  ///< "kinect2_csv", "bvh", "openpose3d", "riskspace_csv"
+  std::string format;  ///< the RecordingFormat's name: "kinect2_csv", "bvh", "openpose3d", "riskspace_csv", "azure_kinect_csv", ...
   std::vector<HumanFrame> frames;                 ///< in time order, t strictly increasing
   std::array<bool, kHumanJoints> has{};           ///< joints this format provides
   double nominal_rate_hz = 0.0;                   ///< the format's or the file's stated frame rate

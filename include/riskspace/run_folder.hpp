@@ -88,6 +88,7 @@ struct RunInfo {
     std::vector<std::string> segments, notes;
   };
   std::vector<Human> humans;
+  std::vector<std::string> warnings;  ///< the scenario loader's warnings (placement checks); absent in older run folders: empty
 };
 
 /// timeseries.csv by column: every numeric column as one value per row (an empty cell is NaN; "inf",

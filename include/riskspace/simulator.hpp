@@ -25,6 +25,7 @@
 #include "riskspace/avoidance.hpp"
 #include "riskspace/baselines.hpp"
 #include "riskspace/controller.hpp"
+#include "riskspace/errors.hpp"
 #include "riskspace/human.hpp"
 #include "riskspace/nominal.hpp"
 #include "riskspace/risk.hpp"
@@ -99,6 +100,10 @@ struct SimulationConfig {
   Saturation saturation = Saturation::Priority;  ///< how the limits are met (avoidance.hpp)
   bool record_pairs = true;   ///< keep the active pairs' witness points per logged sample
   MetricsWindow metrics;      ///< the part of the run the summary measures
+  /// What the scenario loader found implausible but not wrong (a recorded person's placement checks,
+  /// riskspace/human_placement.hpp): `riskspace run` prints them and records them in run.json; with --strict
+  /// the first is the error.
+  std::vector<InputError> warnings;
 };
 
 /// One logged sample (at the log rate).
