@@ -68,5 +68,41 @@ TEST(RecordingCli, Errors) {
   EXPECT_NE(r.out.find("cannot open"), std::string::npos) << r.out;
 }
 
+// The vendors' formats by --from: an Azure Kinect CSV of two bodies (millimetres), one picked by --body.
+TEST(RecordingCli, FromVendorFormatAndBody) {
+  const std::filesystem::path file = std::filesystem::path(::testing::TempDir()) / "recording_cli_azure.csv";
+  {
+    std::FILE* f = std::fopen(file.string().c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("timestamp_usec,body_id,PELVIS_x,PELVIS_y,PELVIS_z,PELVIS_confidence,HEAD_x,HEAD_y,HEAD_z,HEAD_confidence\n"
+               "100000,3,10,250,2000,3,12,-450,2010,2\n"
+               "100000,5,-800,240,3000,3,-790,-460,3010,1\n"
+               "133333,3,11,251,2001,3,13,-449,2011,0\n",
+               f);
+    std::fclose(f);
+  }
+  CliRun r = run("recording " + file.string() + " --from azure_kinect_csv --body 3 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["format"], "azure_kinect_csv");
+  EXPECT_EQ(j["frames"], 2);
+  ASSERT_EQ(j["joints"].size(), 2u);  // the file's joints only: pelvis, head
+  EXPECT_EQ(j["joints"][0]["name"], "head");
+  EXPECT_EQ(j["joints"][0]["tracked"], 1);  // MEDIUM, then NONE
+  EXPECT_EQ(j["joints"][0]["missing"], 1);
+  EXPECT_NEAR(j["joints"][1]["min"][2].get<double>(), 2.0, 1e-12);  // pelvis z: 2000 mm
+  EXPECT_NEAR(j["joints"][1]["max"][2].get<double>(), 2.001, 1e-12);
+  // Without --body: the two bodies are an error naming body_id; a wrong --from is an error too.
+  r = run("recording " + file.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("body_id"), std::string::npos) << r.out;
+  r = run("recording " + file.string() + " --from zed_csv --body 3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("unknown column"), std::string::npos) << r.out;
+  r = run("recording " + file.string() + " --from kinect3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("openpose_json"), std::string::npos) << r.out;  // the list of formats
+}
+
 }  // namespace
 }  // namespace riskspace
