@@ -196,7 +196,7 @@ std::string writeAzurePerson(const std::filesystem::path& dir) {
     csv += std::to_string(33333 * k) + ",1";
     for (const auto& [name, j] : joints) {
       const Vector3d mm = 1000.0 * r.frames[k].position[static_cast<size_t>(j)];
-      csv += "," + formatNumber(mm.x()) + "," + formatNumber(mm.y()) + "," + formatNumber(mm.z()) + ",3";
+      csv += std::string(",") + formatNumber(mm.x()) + std::string(",") + formatNumber(mm.y()) + std::string(",") + formatNumber(mm.z()) + ",3";
     }
     csv += "\n";
   }

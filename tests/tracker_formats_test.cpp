@@ -147,7 +147,7 @@ std::string azureCsv(int frames, int body_id = 1, int confidence = 2) {
     s += std::to_string(1000000 + 33333 * k) + "," + std::to_string(body_id);
     for (const auto& [name, p] : kAzure) {
       const Vector3d mm = 1000.0 * toOptical(body(p));
-      s += "," + num(mm.x()) + "," + num(mm.y()) + "," + num(mm.z()) + "," + std::to_string(confidence);
+      s += std::string(",") + num(mm.x()) + std::string(",") + num(mm.y()) + std::string(",") + num(mm.z()) + "," + std::to_string(confidence);
     }
     s += "\n";
   }
@@ -248,7 +248,7 @@ std::string zedCsv(const std::vector<std::pair<std::string, std::string>>& kp, c
     s += std::to_string(5000000000LL + 16666667LL * k) + ",0";
     for (const auto& [name, p] : kp) {
       const Vector3d v = per_metre * toOptical(body(p));
-      s += "," + num(v.x()) + "," + num(v.y()) + "," + num(v.z()) + ",87.5";
+      s += std::string(",") + num(v.x()) + std::string(",") + num(v.y()) + std::string(",") + num(v.z()) + ",87.5";
     }
     s += "\n";
   }
@@ -312,7 +312,7 @@ std::string mediaPipeJsonl(int frames, double visibility = 0.9) {
   const Vector3d hips = point("hipL+hipR");
   std::string s;
   for (int k = 0; k < frames; ++k) {
-    s += "{\"timestamp_ms\": " + std::to_string(1000 + 40 * k) + ", \"world_landmarks\": [";
+    s += std::string("{\"timestamp_ms\": ") + std::to_string(1000 + 40 * k) + ", \"world_landmarks\": [";
     for (size_t i = 0; i < kMediaPipe.size(); ++i) {
       const Vector3d v = toOptical(body(kMediaPipe[i]), hips);
       s += std::string(i ? ", " : "") + "{\"x\": " + num(v.x()) + ", \"y\": " + num(v.y()) + ", \"z\": " + num(v.z()) +
@@ -384,7 +384,7 @@ std::string openPoseDoc(double score = 0.8, int people = 1) {
     s += std::string(p ? "," : "") + "{\"person_id\":[" + std::to_string(p) + "],\"pose_keypoints_2d\":[],\"pose_keypoints_3d\":[";
     for (size_t i = 0; i < kBody25.size(); ++i) {
       const Vector3d mm = 1000.0 * toOptical(body(kBody25[i]));
-      s += std::string(i ? "," : "") + num(mm.x()) + "," + num(mm.y()) + "," + num(mm.z()) + "," + num(score);
+      s += std::string(i ? "," : "") + num(mm.x()) + std::string(",") + num(mm.y()) + std::string(",") + num(mm.z()) + std::string(",") + num(score);
     }
     s += "]}";
   }
@@ -449,7 +449,7 @@ TEST(TrackerFormats, UnknownJointNames) {
   const InputError e = errorOf(csv, "azure.csv");
   EXPECT_EQ(e.line(), 1);
   EXPECT_EQ(e.value(), "ELBOW_LFET_y");
-  EXPECT_EQ(e.field(), "column " + std::to_string(2 + 4 * 6 + 2));
+  EXPECT_EQ(e.field(), std::string("column ") + std::to_string(2 + 4 * 6 + 2));
   EXPECT_NE(e.problem().find("did you mean 'ELBOW_LEFT_y'"), std::string::npos) << e.what();
   // A BODY_34 name in a BODY_38 file: said so.
   std::string zed = zedCsv(kZed38, "# body_format: BODY_38\n", 1.0, 2);
@@ -483,7 +483,7 @@ TEST(TrackerFormats, UnitsThatDoNotFit) {
   std::string metres = "1099999,1";
   for (const auto& [name, p] : kAzure) {
     const Vector3d v = toOptical(body(p));
-    metres += "," + num(v.x()) + "," + num(v.y()) + "," + num(v.z()) + ",2";
+    metres += std::string(",") + num(v.x()) + std::string(",") + num(v.y()) + std::string(",") + num(v.z()) + ",2";
   }
   l[4] = metres;  // line 5, the 4th data row, time in order
   std::string text;
@@ -540,7 +540,7 @@ TEST(TrackerFormats, NanWhereTheTrackerSaysTracked) {
   for (size_t i = 0; i < c.size(); ++i) bad += (i ? "," : "") + c[i];
   const InputError e = errorOf(csv.substr(0, row) + bad + "\n", "azure.csv");
   EXPECT_EQ(e.line(), 2);
-  EXPECT_EQ(e.field(), "column " + std::to_string(2 + 4 * 13 + 2) + " (ELBOW_RIGHT_y)");
+  EXPECT_EQ(e.field(), std::string("column ") + std::to_string(2 + 4 * 13 + 2) + " (ELBOW_RIGHT_y)");
   EXPECT_EQ(e.value(), "nan");
   // The same NaN with confidence NONE is a missing sample, counted.
   c[2 + 4 * 13 + 3] = "0";

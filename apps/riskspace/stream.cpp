@@ -128,13 +128,13 @@ void addStreamCommand(CLI::App& app) {
   auto opt = std::make_shared<StreamCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "stream", "Play a human recording as live skeleton frames over ZeroMQ at its own timing (docs/skeleton-stream.md)");
-  cmd->add_option("file", opt->file, "the recording (Kinect v2 CSV, BVH, OpenPose 3D, riskspace CSV)")->required();
+  cmd->add_option("file", opt->file, "the recording (any format of riskspace recording; a file with one body)")->required();
   cmd->add_option("--to", opt->to, "where to publish: tcp://HOST:PORT (a PUB socket binds there; PORT * picks a free one)")
       ->required();
   cmd->add_option("--speed", opt->speed, "playback speed (default 1; 2 plays twice as fast)");
   cmd->add_flag("--loop", opt->loop, "play again from the start until stopped (SIGINT, SIGTERM) or --duration");
-  cmd->add_option("--format", opt->format, "auto (default), kinect2_csv, bvh, openpose3d or riskspace_csv");
-  cmd->add_option("--rate", opt->rate, "frame rate [Hz], for formats without timestamps (OpenPose 3D)");
+  cmd->add_option("--format", opt->format, enumNameList<RecordingFormat>() + " (default auto)");
+  cmd->add_option("--rate", opt->rate, "frame rate [Hz], for formats without timestamps (OpenPose 3D, OpenPose JSON)");
   cmd->add_option("--body-id", opt->body_id, "body_id of the frames (default 0)");
   cmd->add_option("--duration", opt->duration, "stop after this many seconds [s]");
   cmd->add_option("--from", opt->from,
