@@ -117,9 +117,21 @@ HumanRecording readRecording(const std::string& path, const RecordingOptions& op
     // OpenPose's --write_json folder: one frame per file, in name order.
     if (options.format != RecordingFormat::Auto && options.format != RecordingFormat::OpenPoseJson)
       throw InputError(path, 0, "format", recordingFormatName(options.format), "a folder is read as OpenPose JSON (one frame per file)");
+    // With several cameras (--3d), OpenPose writes per frame `<name>_keypoints.json` for the first view and
+    // `<name>_keypoints_<i>.json` for view i, each with the same pose_keypoints_3d: only the first is a frame.
     std::vector<std::string> files;
-    for (const auto& e : std::filesystem::directory_iterator(path))
-      if (e.is_regular_file() && lower(e.path().extension().string()) == ".json") files.push_back(e.path().string());
+    long other_views = 0;
+    for (const auto& e : std::filesystem::directory_iterator(path)) {
+      if (!e.is_regular_file() || lower(e.path().extension().string()) != ".json") continue;
+      const std::string stem = e.path().stem().string();
+      const size_t tag = stem.rfind("_keypoints_");
+      if (tag != std::string::npos && tag + 11 < stem.size() &&
+          std::all_of(stem.begin() + static_cast<long>(tag + 11), stem.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        ++other_views;
+        continue;
+      }
+      files.push_back(e.path().string());
+    }
     std::sort(files.begin(), files.end());
     if (files.empty()) throw InputError(path, 0, "file", "", "the folder has no .json files (OpenPose JSON: one frame per file)");
     if (options.frame_rate_hz < 0.0 || !std::isfinite(options.frame_rate_hz))
@@ -138,7 +150,12 @@ HumanRecording readRecording(const std::string& path, const RecordingOptions& op
     HumanRecording rec;
     rec.source = path;
     rec.format = recordingFormatName(RecordingFormat::OpenPoseJson);
-    return detail::readOpenPoseJson(docs, std::move(rec), options);
+    HumanRecording r = detail::readOpenPoseJson(docs, std::move(rec), options);
+    if (other_views > 0)
+      r.report.notes.push_back(std::to_string(other_views) +
+                               " files *_keypoints_<view>.json skipped: OpenPose's other camera views, the same 3D keypoints as "
+                               "each frame's *_keypoints.json");
+    return r;
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "file", "", "cannot open the file");

@@ -1,6 +1,6 @@
 // Human recordings: the JSON formats of the image-based trackers: MediaPipe Pose world landmarks (JSON lines,
 // 33 landmarks, metres around the hips' centre) and OpenPose BODY_25 3D keypoints (`pose_keypoints_3d`, one
-// document per frame). docs/human-formats.md has the layouts, the joint tables, the axes, units and
+// document per frame; in the unit of the camera matrices' translations, metres for OpenPose's own calibration). docs/human-formats.md has the layouts, the joint tables, the axes, units and
 // confidence rules.
 #include <algorithm>
 #include <cmath>
@@ -226,7 +226,9 @@ HumanRecording readOpenPoseJson(const std::vector<JsonDocument>& docs, HumanReco
     throw InputError(rec.source, 0, "frame_rate_hz", formatNumber(rate),
                      "OpenPose JSON has no timestamps: give the frame rate (RecordingOptions::frame_rate_hz, `--rate HZ`, "
                      "a scenario's human.frame_rate)");
-  const double scale = options.length_scale > 0.0 ? options.length_scale : 0.001;
+  // OpenPose triangulates with the camera matrices of its calibration files, whose translations are in metres
+  // (its calibration converts the chessboard's millimetres: doc/advanced/calibration_module.md).
+  const double scale = options.length_scale > 0.0 ? options.length_scale : 1.0;
   rec.nominal_rate_hz = rate;
   rec.has = vendorHas(body25Map(), std::vector<bool>(kBody25, true));
   // The frames: one per document; one text that is not one document is JSON lines.
@@ -294,6 +296,7 @@ HumanRecording readOpenPoseJson(const std::vector<JsonDocument>& docs, HumanReco
       for (size_t c = 0; c < 3; ++c) s.p[static_cast<Eigen::Index>(c)] = scale * jsonNumber(kp[4 * i + c], fr.source, fr.line, field(c));
       const double score = jsonNumber(kp[4 * i + 3], fr.source, fr.line, field(3));
       if (score < 0.0 || score > 1.0) throw InputError(fr.source, fr.line, field(3), formatNumber(score), "expected a score from 0 to 1");
+      // OpenPose writes 1 (reconstructed) or 0 (not: x = y = z = 0); other scores are a converter's.
       s.s = score == 0.0 ? JointState::Missing : score < 0.5 ? JointState::Inferred : JointState::Tracked;
     }
     RawFrame r;
@@ -304,7 +307,7 @@ HumanRecording readOpenPoseJson(const std::vector<JsonDocument>& docs, HumanReco
   }
   if (raw.empty())
     throw InputError(rec.source, 0, "people", "", "no frame has a person with 3D keypoints (pose_keypoints_3d; OpenPose's --3d)");
-  checkUnits(rec, raw, "length_scale", 0, options.length_scale > 0.0 ? "length_scale" : "millimetres", scale);
+  checkUnits(rec, raw, "length_scale", 0, options.length_scale > 0.0 ? "length_scale" : "metres", scale);
   rec.report.notes.push_back("OpenPose BODY_25: " + std::string(docs.size() > 1 ? plural(static_cast<long>(docs.size()), "file", "files") + ", one frame each" : "one source") +
                              ", frames at the given " + formatFixed(rate, 3) + " Hz; × " + formatNumber(scale) +
                              " m per unit; no hand points (hand_left, hand_right are not provided)");

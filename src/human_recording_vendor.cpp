@@ -581,9 +581,10 @@ HumanRecording readZed(const std::vector<TextLine>& lines, HumanRecording rec, c
                        "`# body_format:` comment)");
     format = any34 ? 34 : 38;  // only names both have: they map the same way
   }
+  // Without a `# coordinate_units:` comment, the SDK's default (InitParameters::coordinate_units: MILLIMETER).
   CsvSettings s;
-  s.scale = 1.0;
-  s.unit_text = "metres (no # coordinate_units comment)";
+  s.scale = 0.001;
+  s.unit_text = "millimetres (no # coordinate_units comment: the ZED SDK's default)";
   if (comments.count("coordinate_units")) {
     const auto& [v, l] = comments.at("coordinate_units");
     static const std::pair<const char*, double> units[] = {

@@ -263,6 +263,8 @@ TEST(TrackerFormats, ZedBody34Millimetres) {
   EXPECT_NEAR(r.frames[3].t, 3 * 0.016666667, 1e-12);
   expectJoints(r, kDepthCameraMap);
   EXPECT_EQ(stateOf(r.frames[0], J::Pelvis), JointState::Tracked);  // 87.5 ≥ 50
+  // No unit comment: the SDK's default InitParameters::coordinate_units, MILLIMETER.
+  expectJoints(readRecordingText(zedCsv(kZed34, "", 1000.0, 4), "zed34.csv"), kDepthCameraMap);
 }
 
 TEST(TrackerFormats, ZedBody38Metres) {
@@ -273,14 +275,14 @@ TEST(TrackerFormats, ZedBody38Metres) {
   m[J::SpineMid] = "spine2";
   m[J::HandLeft] = "handtipL";   // LEFT_HAND_MIDDLE_4
   m[J::HandRight] = "handtipR";
-  const HumanRecording r = readRecordingText(zedCsv(kZed38, "", 1.0, 3), "zed38.csv");  // no unit comment: metres
+  const HumanRecording r = readRecordingText(zedCsv(kZed38, "# coordinate_units: METER\n", 1.0, 3), "zed38.csv");
   expectJoints(r, m);
 }
 
 TEST(TrackerFormats, ZedConfidenceAndNan) {
   // Confidence 30 → inferred; nan position with nan confidence (the SDK's "not detected") → missing, counted.
-  std::string csv = zedCsv(kZed38, "", 1.0, 2);
-  const size_t row = csv.find('\n', csv.find('\n') + 1) + 1;  // the second data row
+  std::string csv = zedCsv(kZed38, "# coordinate_units: METER\n", 1.0, 2);
+  const size_t row = csv.find('\n', csv.find('\n', csv.find('\n') + 1) + 1) + 1;  // the second data row
   std::string second = csv.substr(row);
   // PELVIS is columns 3-6: replace its x,y,z,confidence in the second row.
   std::vector<std::string> c;
@@ -383,8 +385,8 @@ std::string openPoseDoc(double score = 0.8, int people = 1) {
   for (int p = 0; p < people; ++p) {
     s += std::string(p ? "," : "") + "{\"person_id\":[" + std::to_string(p) + "],\"pose_keypoints_2d\":[],\"pose_keypoints_3d\":[";
     for (size_t i = 0; i < kBody25.size(); ++i) {
-      const Vector3d mm = 1000.0 * toOptical(body(kBody25[i]));
-      s += std::string(i ? "," : "") + num(mm.x()) + std::string(",") + num(mm.y()) + std::string(",") + num(mm.z()) + std::string(",") + num(score);
+      const Vector3d m = toOptical(body(kBody25[i]));  // metres: OpenPose's calibration files are in metres
+      s += std::string(i ? "," : "") + num(m.x()) + std::string(",") + num(m.y()) + std::string(",") + num(m.z()) + std::string(",") + num(score);
     }
     s += "]}";
   }
@@ -418,10 +420,16 @@ TEST(TrackerFormats, OpenPoseBody25JsonLinesAndFolder) {
     char name[64];
     std::snprintf(name, sizeof name, "video_%012d_keypoints.json", k);
     std::ofstream(dir / name) << (k == 2 ? std::string("{\"version\":1.3,\"people\":[]}") : openPoseDoc());
+    // A second camera's view of the same frame (--3d with 2 cameras): the same 3D keypoints, not a frame.
+    std::snprintf(name, sizeof name, "video_%012d_keypoints_1.json", k);
+    std::ofstream(dir / name) << (k == 2 ? std::string("{\"version\":1.3,\"people\":[]}") : openPoseDoc());
   }
   const HumanRecording f = readRecording(dir.string(), o);
   EXPECT_EQ(f.format, "openpose_json");
   ASSERT_EQ(f.frames.size(), 3u);
+  bool views_noted = false;
+  for (const std::string& n : f.report.notes) views_noted = views_noted || n.find("4 files *_keypoints_<view>.json skipped") == 0;
+  EXPECT_TRUE(views_noted);
   EXPECT_NEAR(f.frames[2].t, 3.0 / 15, 1e-12);  // the empty frame keeps its time slot: a gap
   EXPECT_EQ(f.report.gaps, 1);
   std::filesystem::remove_all(dir);
@@ -433,6 +441,17 @@ TEST(TrackerFormats, OpenPoseScoresPeopleAndRate) {
   const HumanRecording r = readRecordingText(openPoseDoc(0.3), "op.json", o);  // one document
   ASSERT_EQ(r.frames.size(), 1u);
   EXPECT_EQ(stateOf(r.frames[0], J::ElbowLeft), JointState::Inferred);  // 0.3 < 0.5
+  // What OpenPose writes: 1 for a reconstructed keypoint, 0 (and x = y = z = 0) for one that is not.
+  std::string op = openPoseDoc(1.0);
+  size_t at6 = op.find("\"pose_keypoints_3d\":[") + 21;  // LElbow (6): values 24 to 27
+  for (int i = 0; i < 4 * 6; ++i) at6 = op.find(',', at6) + 1;
+  size_t end6 = at6;
+  for (int i = 0; i < 4; ++i) end6 = op.find(',', end6) + 1;
+  op.replace(at6, end6 - at6, "0,0,0,0,");
+  const HumanRecording z = readRecordingText(op, "op.json", o);
+  EXPECT_EQ(stateOf(z.frames[0], J::ElbowLeft), JointState::Missing);
+  EXPECT_EQ(stateOf(z.frames[0], J::WristLeft), JointState::Tracked);
+  EXPECT_EQ(z.report.untracked_joints, 1);
   // Two people: an error naming `people`; person_id 1 by the option.
   EXPECT_EQ(errorOf(openPoseDoc(0.8, 2), "op.json", o).field(), "people");
   o.body_id = 1;
@@ -471,10 +490,10 @@ TEST(TrackerFormats, UnitsThatDoNotFit) {
   EXPECT_EQ(a.line(), 1);
   EXPECT_EQ(a.value(), "MILLIMETER");
   EXPECT_NE(a.problem().find("metres read as millimetres"), std::string::npos) << a.what();
-  // Millimetres with no unit comment (read as metres): 1000 times too large.
-  const InputError b = errorOf(zedCsv(kZed34, "", 1000.0, 3), "zed.csv");
+  // Metres with no unit comment (read as the SDK's default, millimetres): 1000 times too small.
+  const InputError b = errorOf(zedCsv(kZed34, "", 1.0, 3), "zed.csv");
   EXPECT_EQ(b.field(), "length_scale");
-  EXPECT_NE(b.problem().find("millimetres read as metres"), std::string::npos) << b.what();
+  EXPECT_NE(b.problem().find("metres read as millimetres"), std::string::npos) << b.what();
   // One row in metres among millimetre rows: that row's line.
   std::string csv = azureCsv(6);
   std::vector<std::string> l;
@@ -491,11 +510,13 @@ TEST(TrackerFormats, UnitsThatDoNotFit) {
   const InputError c = errorOf(text, "azure.csv");
   EXPECT_EQ(c.line(), 5);
   EXPECT_EQ(c.field(), "units");
-  // OpenPose JSON read as metres when it is millimetres.
+  // OpenPose JSON (metres) read as millimetres.
   RecordingOptions o;
   o.frame_rate_hz = 30;
-  o.length_scale = 1.0;
-  EXPECT_EQ(errorOf(openPoseDoc(), "op.json", o).field(), "length_scale");
+  o.length_scale = 0.001;
+  const InputError d = errorOf(openPoseDoc(), "op.json", o);
+  EXPECT_EQ(d.field(), "length_scale");
+  EXPECT_NE(d.problem().find("metres read as millimetres"), std::string::npos) << d.what();
 }
 
 TEST(TrackerFormats, TruncatedRows) {

@@ -45,7 +45,7 @@ struct EnumNames<RecordingFormat> {
 struct RecordingOptions {
   RecordingFormat format = RecordingFormat::Auto;
   double frame_rate_hz = 0.0;  ///< required for formats without timestamps (OpenPose); overrides nothing else
-  double length_scale = 0.0;   ///< metres per file unit; 0: the format's default (BVH: CMU's 0.056444 when the file looks like CMU, else 1; Azure Kinect and OpenPose JSON: 0.001; ZED: its `# coordinate_units:` comment, else 1)
+  double length_scale = 0.0;   ///< metres per file unit; 0: the format's default (BVH: CMU's 0.056444 when the file looks like CMU, else 1; Azure Kinect: 0.001; ZED: its `# coordinate_units:` comment, else 0.001, the SDK's default; OpenPose JSON: 1)
   long long body_id = -1;      ///< the body (person) to read from a file with several (Azure Kinect, ZED: body_id; OpenPose JSON: person_id); -1: the file's only one
 };
 
