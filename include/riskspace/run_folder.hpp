@@ -92,6 +92,7 @@ struct RunInfo {
     std::string link, protection;  ///< protection: linkProtection (urdf.hpp)
   };
   std::vector<LinkBodies> links;  ///< every robot link and what protects it
+  std::vector<std::string> warnings;  ///< the scenario loader's warnings (placement checks); absent in older run folders: empty
 };
 
 /// timeseries.csv by column: every numeric column as one value per row (an empty cell is NaN; "inf",
