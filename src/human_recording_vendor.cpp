@@ -219,31 +219,11 @@ const std::vector<std::string>& zed38Names() {
       "RIGHT_HAND_MIDDLE_4", "LEFT_HAND_PINKY_1", "RIGHT_HAND_PINKY_1"};
   return n;
 }
+// BODY_34 is the Azure Kinect's 32 joints in the same order, plus the two heels.
 const VendorMap& zed34Map() {
   static const VendorMap m = [] {
-    VendorMap v;
-    auto set = [&v](HumanJoint j, std::vector<VendorSource> w) { v[static_cast<size_t>(idx(j))] = std::move(w); };
-    set(HumanJoint::Head, {one(26), mid(29, 31)});
-    set(HumanJoint::Neck, {one(3)});
-    set(HumanJoint::SpineShoulder, {one(2)});
-    set(HumanJoint::SpineMid, {one(1)});
-    set(HumanJoint::Pelvis, {one(0)});
-    set(HumanJoint::ShoulderLeft, {one(5)});
-    set(HumanJoint::ElbowLeft, {one(6)});
-    set(HumanJoint::WristLeft, {one(7)});
-    set(HumanJoint::HandLeft, {one(9), one(8)});
-    set(HumanJoint::ShoulderRight, {one(12)});
-    set(HumanJoint::ElbowRight, {one(13)});
-    set(HumanJoint::WristRight, {one(14)});
-    set(HumanJoint::HandRight, {one(16), one(15)});
-    set(HumanJoint::HipLeft, {one(18)});
-    set(HumanJoint::KneeLeft, {one(19)});
-    set(HumanJoint::AnkleLeft, {one(20)});
-    set(HumanJoint::FootLeft, {one(21)});
-    set(HumanJoint::HipRight, {one(22)});
-    set(HumanJoint::KneeRight, {one(23)});
-    set(HumanJoint::AnkleRight, {one(24)});
-    set(HumanJoint::FootRight, {one(25)});
+    VendorMap v = azureMap();
+    v[static_cast<size_t>(idx(HumanJoint::Head))] = {one(26), mid(29, 31)};
     return v;
   }();
   return m;

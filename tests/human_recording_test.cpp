@@ -12,6 +12,7 @@
 
 #include "riskspace/errors.hpp"
 #include "riskspace/human_recording.hpp"
+#include "recording_errors.hpp"
 
 namespace riskspace {
 namespace {
@@ -67,16 +68,8 @@ std::string join(const std::vector<std::string>& cells, char sep) {
 Vector3d at(const HumanFrame& f, HumanJoint j) { return f.position[static_cast<size_t>(j)]; }
 JointState stateOf(const HumanFrame& f, HumanJoint j) { return f.state[static_cast<size_t>(j)]; }
 
-// The InputError readRecordingText throws for `text` (fails the test when none).
 InputError errorOf(const std::string& text, const std::string& source, const RecordingOptions& o = {}) {
-  try {
-    readRecordingText(text, source, o);
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.source(), source);
-    return e;
-  }
-  ADD_FAILURE() << "no error for " << source;
-  return InputError(source, 0, "", "", "no error");
+  return test::recordingErrorOf(text, source, o);
 }
 
 // ---- Kinect v2 ----------------------------------------------------------------------------------------

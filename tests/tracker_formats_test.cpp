@@ -19,6 +19,7 @@
 #include "riskspace/errors.hpp"
 #include "riskspace/format.hpp"
 #include "riskspace/human_recording.hpp"
+#include "recording_errors.hpp"
 
 namespace riskspace {
 namespace {
@@ -106,14 +107,7 @@ void expectJoints(const HumanRecording& r, const std::map<J, std::string>& expec
 std::string num(double v) { return formatNumber(v); }
 
 InputError errorOf(const std::string& text, const std::string& source, const RecordingOptions& o = {}) {
-  try {
-    readRecordingText(text, source, o);
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.source(), source);
-    return e;
-  }
-  ADD_FAILURE() << "no error for " << source;
-  return InputError(source, 0, "", "", "no error");
+  return test::recordingErrorOf(text, source, o);
 }
 
 // ---- Azure Kinect --------------------------------------------------------------------------------------
