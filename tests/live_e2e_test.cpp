@@ -19,6 +19,7 @@
 
 #include "child_process.hpp"
 #include "riskspace/format.hpp"
+#include "riskspace/mujoco_plant.hpp"
 #include "riskspace/skeleton_stream.hpp"
 
 namespace riskspace {
@@ -79,9 +80,10 @@ struct Stand {
 };
 
 // robot-sim on free ports, and the endpoint the person will come from.
-Stand startRobot() {
+Stand startRobot(const std::string& plant = "kinematic") {
   Stand s;
-  s.sim = std::make_unique<Child>(std::vector<std::string>{"robot-sim", kDemo, "--rtde-port", "0", "--script-port", "0", "-q"});
+  s.sim = std::make_unique<Child>(
+      std::vector<std::string>{"robot-sim", kDemo, "--plant", plant, "--rtde-port", "0", "--script-port", "0", "-q"});
   const std::string line = waitFor(*s.sim, "connect ur://", 20);
   const size_t at = line.find("ur://");
   if (at != std::string::npos) s.url = line.substr(at) + "&reverse_port=0";
@@ -100,6 +102,72 @@ std::unique_ptr<Child> startStream(const Stand& s, std::vector<std::string> extr
   std::vector<std::string> a{"stream", kRecording, "--to", s.endpoint, "--from", "1.2", "--start-delay", "1.0", "-q"};
   a.insert(a.end(), extra.begin(), extra.end());
   return std::make_unique<Child>(a);
+}
+
+// The offline demo with its person shifted by -10 to +10 ms (riskspace sweep over time_offset, 9 runs): the
+// band a live run of the whole demo is compared with (docs/live.md). Computed once per test program.
+struct Band {
+  bool ok = false;
+  std::string error;
+  double lo = 1e9, hi = -1e9, rms_lo = 1e9, rms_hi = -1e9;
+};
+
+constexpr double kShift = 0.010;  // [s] the band's largest shift of the person
+
+Band computeBand() {
+  Band bd;
+  const fs::path band = freshDir("band");
+  std::string offsets;
+  for (int i = -4; i <= 4; ++i) {
+    if (i > -4) offsets += ",";
+    offsets += formatNumber(-1.2 + 0.25 * kShift * i);
+  }
+  Child sweep({"sweep", kDemo, "--set", "environment.0.human.time_offset=" + offsets, "-o", band.string()});
+  if (sweep.wait(180) != 0) {
+    bd.error = "riskspace sweep failed: " + sweep.out();
+    return bd;
+  }
+  std::ifstream in(band / "sweep.csv");
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> cols;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+  const size_t id = std::find(cols.begin(), cols.end(), "min_distance_m") - cols.begin(),
+               ie = std::find(cols.begin(), cols.end(), "tracking_error_rms_m") - cols.begin(),
+               iv = std::find(cols.begin(), cols.end(), "safety_violations") - cols.begin();
+  if (std::max({id, ie, iv}) >= cols.size()) {
+    bd.error = "sweep.csv lacks a column: " + header;
+    return bd;
+  }
+  int runs = 0;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> v;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(c);
+    if (v.size() <= std::max({id, ie, iv})) {
+      bd.error = "a short row in sweep.csv: " + line;
+      return bd;
+    }
+    if (v[iv] != "0") {
+      bd.error = "the offline demo shifted has a safety violation: " + line;
+      return bd;
+    }
+    bd.lo = std::min(bd.lo, std::stod(v[id]));
+    bd.hi = std::max(bd.hi, std::stod(v[id]));
+    bd.rms_lo = std::min(bd.rms_lo, std::stod(v[ie]));
+    bd.rms_hi = std::max(bd.rms_hi, std::stod(v[ie]));
+    ++runs;
+  }
+  fs::remove_all(band);
+  bd.ok = runs == 9;
+  if (!bd.ok) bd.error = std::to_string(runs) + " runs in sweep.csv, 9 expected";
+  return bd;
+}
+
+const Band& offlineBand() {
+  static const Band band = computeBand();
+  return band;
 }
 
 TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrReproducesTheOfflineRun) {
@@ -191,46 +259,11 @@ TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrReproducesTheOfflineRun) {
   // behind its commands (its 2 ms cycle, up to one 5 ms command period): together under 10 ms on an idle
   // machine. So the live run is compared with the band of offline runs whose person is shifted by -10 to
   // +10 ms (riskspace sweep over time_offset), and must also never touch.
-  const double shift = 0.010;
-  ASSERT_LT(lr["people"][0]["latency_ms"]["p99"].get<double>(), 1e3 * shift)
+  ASSERT_LT(lr["people"][0]["latency_ms"]["p99"].get<double>(), 1e3 * kShift)
       << "the frames came later than the band assumes: the machine was too loaded for this comparison";
-  const fs::path band = freshDir("band");
-  {
-    std::string offsets;
-    for (int i = -4; i <= 4; ++i) {
-      if (i > -4) offsets += ",";
-      offsets += formatNumber(-1.2 + 0.25 * shift * i);
-    }
-    Child sweep({"sweep", kDemo, "--set", "environment.0.human.time_offset=" + offsets, "-o", band.string()});
-    ASSERT_EQ(sweep.wait(180), 0) << sweep.out();
-  }
-  double band_lo = 1e9, band_hi = -1e9, rms_lo = 1e9, rms_hi = -1e9;
-  {
-    std::ifstream in(band / "sweep.csv");
-    std::string header;
-    std::getline(in, header);
-    std::vector<std::string> cols;
-    std::stringstream hs(header);
-    for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
-    const size_t id = std::find(cols.begin(), cols.end(), "min_distance_m") - cols.begin(),
-                 ie = std::find(cols.begin(), cols.end(), "tracking_error_rms_m") - cols.begin(),
-                 iv = std::find(cols.begin(), cols.end(), "safety_violations") - cols.begin();
-    ASSERT_LT(std::max({id, ie, iv}), cols.size()) << header;
-    int runs = 0;
-    for (std::string line; std::getline(in, line);) {
-      std::vector<std::string> v;
-      std::stringstream ls(line);
-      for (std::string c; std::getline(ls, c, ',');) v.push_back(c);
-      ASSERT_GT(v.size(), std::max({id, ie, iv})) << line;
-      EXPECT_EQ(v[iv], "0") << "the offline demo shifted: " << line;
-      band_lo = std::min(band_lo, std::stod(v[id]));
-      band_hi = std::max(band_hi, std::stod(v[id]));
-      rms_lo = std::min(rms_lo, std::stod(v[ie]));
-      rms_hi = std::max(rms_hi, std::stod(v[ie]));
-      ++runs;
-    }
-    ASSERT_EQ(runs, 9);
-  }
+  const Band bd = offlineBand();
+  ASSERT_TRUE(bd.ok) << bd.error;
+  const double band_lo = bd.lo, band_hi = bd.hi, rms_lo = bd.rms_lo, rms_hi = bd.rms_hi;
   const double live_min = l["min_distance_m"].get<double>(), live_rms = l["tracking_error_rms_m"].get<double>();
   EXPECT_EQ(l["environment_contact"]["events"], 0) << "the live robot touched the sensed person";
   EXPECT_EQ(l["safety_violations"], 0);
@@ -242,8 +275,43 @@ TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrReproducesTheOfflineRun) {
   std::printf("whole run: offline with the person shifted by -10 to +10 ms: least distance %.4f to %.4f m, tracking rms "
               "%.4f to %.4f m; live %.4f m, %.4f m\n",
               band_lo, band_hi, rms_lo, rms_hi, live_min, live_rms);
-  fs::remove_all(band);
   fs::remove_all(off);
+  fs::remove_all(live);
+}
+
+TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrOnMujocoStaysInTheOfflineBand) {
+  if (!haveMujoco()) GTEST_SKIP() << "this build has no MuJoCo";
+  // The robot's joints now follow speedj through MuJoCo's dynamics (computed torque within the effort
+  // limits), not exactly: the whole run must still lie in the offline band, without contact.
+  const fs::path live = freshDir("live_mujoco");
+  Stand s = startRobot("mujoco");
+  ASSERT_FALSE(s.url.empty()) << s.sim->out();
+  Child lv(liveArgs(s, live));
+  ASSERT_NE(waitFor(lv, "live: running", 20), "") << lv.out();
+  auto st = startStream(s);
+  ASSERT_EQ(lv.wait(60), 0) << lv.out();
+  st->wait(0.1);
+  kill(s.sim->pid(), SIGTERM);
+  EXPECT_EQ(s.sim->wait(10), 0);
+  const auto l = readJson(live / "summary.json");
+  const auto& lr = l["live"];
+  EXPECT_EQ(lr["exit"], "completed");
+  EXPECT_EQ(l["nonfinite_commands"], 0);
+  EXPECT_LT(lr["max_following_error_rad"].get<double>(), 0.05);
+  ASSERT_LT(lr["people"][0]["latency_ms"]["p99"].get<double>(), 1e3 * kShift)
+      << "the frames came later than the band assumes: the machine was too loaded for this comparison";
+  const Band& bd = offlineBand();
+  ASSERT_TRUE(bd.ok) << bd.error;
+  const double live_min = l["min_distance_m"].get<double>(), live_rms = l["tracking_error_rms_m"].get<double>();
+  EXPECT_EQ(l["environment_contact"]["events"], 0) << "the live robot touched the sensed person";
+  EXPECT_EQ(l["safety_violations"], 0);
+  EXPECT_GE(live_min, bd.lo - 0.01) << "offline band " << bd.lo << " to " << bd.hi << " m";
+  EXPECT_LE(live_min, bd.hi + 0.01) << "offline band " << bd.lo << " to " << bd.hi << " m";
+  EXPECT_GE(live_rms, bd.rms_lo - 0.02) << "offline band " << bd.rms_lo << " to " << bd.rms_hi << " m";
+  EXPECT_LE(live_rms, bd.rms_hi + 0.02) << "offline band " << bd.rms_lo << " to " << bd.rms_hi << " m";
+  std::printf("MuJoCo arm: live least distance %.4f m, tracking rms %.4f m, following error max %.4f rad (band %.4f to "
+              "%.4f m, %.4f to %.4f m)\n",
+              live_min, live_rms, lr["max_following_error_rad"].get<double>(), bd.lo, bd.hi, bd.rms_lo, bd.rms_hi);
   fs::remove_all(live);
 }
 
