@@ -154,7 +154,10 @@ TEST(LiveLoop, ALostRobotStopsTheLoopWithin100ms) {
     killer.join();
     EXPECT_EQ(s.live->exit, "robot_lost") << s.live->message;
     EXPECT_EQ(liveExitStatus(LiveExit::RobotLost), 5);
-    EXPECT_LT(returned - robot.killedAt(), 0.1) << (reported ? "reported" : "silent");
+    // The loop stops (its Stop sent) within 100 ms; runLive returns once the log is written, soon after.
+    ASSERT_GT(robot.stopSentAt(), 0.0) << "no stop sent";
+    EXPECT_LT(robot.stopSentAt() - robot.killedAt(), 0.1) << (reported ? "reported" : "silent");
+    EXPECT_LT(returned - robot.killedAt(), 0.5) << (reported ? "reported" : "silent");
     EXPECT_LT(s.duration_s, 2.0);
   }
 }

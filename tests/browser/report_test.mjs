@@ -205,11 +205,20 @@ try {
 
   // ---- play advances time ----
   await page.evaluate(() => { window.riskspaceReport.setTime(window.riskspaceReport.data.frames.t[0]); });
+  // Played time against the wall time between the clicks (a loaded machine stretches the clicks themselves):
+  // at 1× it lies between the time from the first click's end to the second's start and the time from the
+  // first click's start to the second's end.
+  const playClicked = Date.now();
   await page.locator('.rs-play').click();
+  const started = Date.now();
   await page.waitForTimeout(700);
+  const stopping = Date.now();
   await page.locator('.rs-play').click();
+  const paused = Date.now();
   const played = await page.evaluate(() => window.riskspaceReport.getTime() - window.riskspaceReport.data.frames.t[0]);
-  check(played > 0.2 && played < 3, 'play advances the replay and pause stops it', `${played.toFixed(3)} s played in 0.7 s at 1×`);
+  const lo = (stopping - started) / 1000, hi = (paused - playClicked) / 1000;
+  check(played > 0.2 && played >= 0.8 * lo && played <= 1.2 * hi + 0.05, 'play advances the replay and pause stops it',
+        `${played.toFixed(3)} s played between the clicks, ${lo.toFixed(3)} to ${hi.toFixed(3)} s of wall time, at 1×`);
 
   // ---- the plots hold the run's data ----
   const extremes = await page.evaluate(() => {

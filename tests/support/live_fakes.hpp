@@ -35,7 +35,10 @@ class FakeRobot : public RobotPort {
     out = state_.front();
     return true;
   }
-  void send(const RobotPortCommand& c) noexcept override { command_.write(c); }
+  void send(const RobotPortCommand& c) noexcept override {
+    if (c.mode == PortCommandMode::Stop && stop_sent_at_.load() == 0.0) stop_sent_at_ = monotonicSeconds();
+    command_.write(c);
+  }
   PortHealth health() const noexcept override { return health_.load(); }
   std::string lastError() const override { return health_ == PortHealth::Lost ? "the fake robot was killed" : ""; }
   void close() noexcept override {
@@ -53,6 +56,8 @@ class FakeRobot : public RobotPort {
   /// The arm stops moving whatever it is told (a brake engaged, a drive fault).
   void freeze() { frozen_ = true; }
   double killedAt() const { return killed_at_.load(); }
+  /// When the controller first sent a Stop (0: never).
+  double stopSentAt() const { return stop_sent_at_.load(); }
   long stopsReceived() const { return stops_.load(); }
   long commandsReceived() const { return commands_.load(); }
   double speed() const { return speed_.load(); }
@@ -115,7 +120,7 @@ class FakeRobot : public RobotPort {
   LatestValue<RobotPortCommand> command_;
   std::atomic<bool> running_{false}, silent_{false}, frozen_{false};
   std::atomic<PortHealth> health_{PortHealth::Disconnected};
-  std::atomic<double> killed_at_{-1}, speed_{0};
+  std::atomic<double> killed_at_{-1}, speed_{0}, stop_sent_at_{0.0};
   std::atomic<long> stops_{0}, commands_{0};
   std::thread thread_;
 };
