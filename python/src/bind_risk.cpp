@@ -81,7 +81,8 @@ void bindRisk(py::module_& m) {
       .def_readonly("radius_offset", &BodyMotion::radius_offset)
       .def_readonly("visible", &BodyMotion::visible);
 
-  py::class_<PySceneState>(m, "SceneState",
+  py::class_<SceneState>(m, "_SceneStateBase", "The C++ SceneState (use SceneState).");
+  py::class_<PySceneState, SceneState>(m, "SceneState",
                            "Where every body of a scene is and how it moves at one instant. Bodies by index (or by "
                            "name); every body starts visible, still, at its rest pose. Non-finite values are not "
                            "errors here: the risk space and the controller report them as a status.")
