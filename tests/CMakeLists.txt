@@ -123,3 +123,23 @@ if(TARGET riskspace_cli)
   riskspace_test(ur_cli_test SOURCES ur_cli_test.cpp LABELS "live;cli" LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(ur_cli_test PRIVATE RISKSPACE_CLI="$<TARGET_FILE:riskspace_cli>")
 endif()
+
+# The Python module (docs/python.md): pytest on tests/python/ with the build's module, one ctest test per file;
+# test_examples runs examples/python/.
+if(RISKSPACE_HAVE_PYTHON)
+  file(GLOB python_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/python ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  set(python_env "PYTHONPATH=${RISKSPACE_PYTHON_MODULE_DIR}" "PYTHONDONTWRITEBYTECODE=1" "MPLBACKEND=Agg"
+      "RISKSPACE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(TARGET riskspace_cli)
+    list(APPEND python_env "RISKSPACE_CLI=$<TARGET_FILE:riskspace_cli>")
+  endif()
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/pytest)
+  foreach(file IN LISTS python_tests)
+    string(REGEX REPLACE "\\.py$" "" name ${file})
+    add_test(NAME python_${name}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${name}
+              ${CMAKE_CURRENT_SOURCE_DIR}/python/${file}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python_${name} PROPERTIES LABELS python ENVIRONMENT "${python_env}")
+  endforeach()
+endif()
