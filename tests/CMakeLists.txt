@@ -127,7 +127,7 @@ endif()
 # The Python module (docs/python.md): pytest on tests/python/ with the build's module, one ctest test per file;
 # test_examples runs examples/python/.
 if(RISKSPACE_HAVE_PYTHON)
-  file(GLOB python_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/python ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  set(python_tests test_law.py test_fd.py test_scenario.py test_errors.py test_examples.py)
   set(python_env "PYTHONPATH=${RISKSPACE_PYTHON_MODULE_DIR}" "PYTHONDONTWRITEBYTECODE=1" "MPLBACKEND=Agg"
       "RISKSPACE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   if(TARGET riskspace_cli)
