@@ -150,7 +150,9 @@ CycleResult runCycle(PyController& c, const Eigen::VectorXd& q, const Eigen::Vec
   out.telemetry = c.cmd.telemetry;
   const AvoidanceKind law = c.ctrl->config().law;
   const RiskWorkspace& risk = c.ws->risk();
-  if (law == AvoidanceKind::VirtualImpedance) {
+  if (out.status != ControlStatus::Ok) {
+    // The braking command: no law ran (sigma, psi empty).
+  } else if (law == AvoidanceKind::VirtualImpedance) {
     const Telemetry& t = c.ws->vic.telemetry;
     out.sigma = c.ws->vic.sigma.head(t.k);
     out.psi = c.ws->vic.psi.head(t.k);
@@ -213,7 +215,10 @@ void bindController(py::module_& m) {
         requireSize(B, K.size(), "damping");
         return JointImpedance{K, B};
       }), py::arg("stiffness"), py::arg("damping"))
-      .def_static("critical", &JointImpedance::critical, py::arg("dof"), py::arg("omega"), "Critically damped at ω [rad/s] on every dof.")
+      .def_static("critical", [](int dof, double omega) {
+        if (dof < 1 || dof > kMaxDof) fail("dof", std::to_string(dof), "1 to " + std::to_string(kMaxDof));
+        return JointImpedance::critical(dof, omega);
+      }, py::arg("dof"), py::arg("omega"), "Critically damped at ω [rad/s] on every dof.")
       .def_readwrite("stiffness", &JointImpedance::stiffness)
       .def_readwrite("damping", &JointImpedance::damping)
       .def("compute", [](const JointImpedance& j, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& q_ref,
@@ -261,6 +266,34 @@ void bindController(py::module_& m) {
       .def_readwrite("null_damping", &CartesianImpedanceParams::null_damping)
       .def_readwrite("singular_region", &CartesianImpedanceParams::singular_region)
       .def_readwrite("max_damping", &CartesianImpedanceParams::max_damping);
+  struct PyCartesian {
+    Model model;
+    CartesianImpedance task;
+    KinematicsWorkspace kin;
+  };
+  py::class_<PyCartesian>(m, "CartesianImpedance",
+                          "Cartesian impedance on the tool point (Eq. 32): q̈_o = J⁺ (ẍ_r − K_x (x − x_r) − B_x (ẋ − ẋ_r) − "
+                          "J̇q̇) + (I − J⁺J)(−B_null q̇), orientation rows per the mode, J⁺ damped near singularities.")
+      .def(py::init([](const Model& model, const CartesianImpedanceParams& p) {
+        if (p.link < -1 || p.link >= model.numLinks()) fail("link", std::to_string(p.link), "out of range");
+        return std::make_unique<PyCartesian>(PyCartesian{model, CartesianImpedance(model, p), KinematicsWorkspace(model)});
+      }), py::arg("model"), py::arg("params") = CartesianImpedanceParams{})
+      .def("compute", [](PyCartesian& c, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const CartesianTarget& target) {
+        requireSize(q, c.model.dof(), "q");
+        requireSize(qd, c.model.dof(), "qd");
+        forwardKinematics(c.model, c.kin, q, qd);
+        Eigen::VectorXd out(c.model.dof());
+        c.task.compute(c.model, c.kin, qd, target, out);
+        return out;
+      }, py::arg("q"), py::arg("qd"), py::arg("target"), "q̈_o (n,) [rad/s²] at q, qd (n,) for the target.")
+      .def("tool_position", [](PyCartesian& c, const Eigen::VectorXd& q) {
+        requireSize(q, c.model.dof(), "q");
+        forwardKinematics(c.model, c.kin, q, Eigen::VectorXd::Zero(q.size()));
+        return c.task.toolPosition(c.kin);
+      }, py::arg("q"), "(3,) [m]")
+      .def_property_readonly("last_sigma_min", [](const PyCartesian& c) { return c.task.lastSigmaMin(); },
+                             "The last task Jacobian's smallest singular value.")
+      .def_property_readonly("last_damping", [](const PyCartesian& c) { return c.task.lastDamping(); }, "λ² used last.");
   py::class_<NominalTaskParams>(m, "NominalTaskParams", "The robot's own task q̈_o.")
       .def(py::init<>())
       .def_readwrite("kind", &NominalTaskParams::kind)

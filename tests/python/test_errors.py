@@ -138,7 +138,8 @@ import numpy as np, riskspace as rs
 m = rs.load_robot("ur5e")
 bad = [lambda: m.link(-1), lambda: m.forward_kinematics([]), lambda: m.point_jacobian(m.home, 0, [1, 2]),
        lambda: rs.SceneState(rs.Scene()).set_ends(0, [0, 0, 0], [1, 1, 1]), lambda: rs.read_recording("/nonexistent"),
-       lambda: rs.Trajectory(np.zeros((1, 3)), [0.0]), lambda: rs.HumanTrack(rs.read_recording_text("t\\n", "x"))]
+       lambda: rs.Trajectory(np.zeros((1, 3)), [0.0]), lambda: rs.HumanTrack(rs.read_recording_text("t\\n", "x")),
+       lambda: rs.JointImpedance.critical(-1, 4.0), lambda: rs.Trajectory(np.zeros((2, 3)), [0.0, 1.0, 2.0])]
 for f in bad:
     try:
         f()
@@ -150,3 +151,24 @@ print("survived")
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0 and "survived" in out.stdout, out.stderr
+
+
+def test_nominal_controllers(ur5e):
+    # Joint impedance: q̈_o = q̈_r + K (q_r − q) + B (q̇_r − q̇), checked on numbers.
+    K, B = np.arange(1.0, 7.0), np.arange(2.0, 8.0)
+    ji = rs.JointImpedance(K, B)
+    q, qd, qr = np.full(6, 0.1), np.full(6, -0.2), np.zeros(6)
+    np.testing.assert_allclose(ji.compute(q, qd, qr), K * (qr - q) + B * (0 - qd))
+    with pytest.raises(rs.InputError):
+        ji.compute(np.zeros(5), np.zeros(5), np.zeros(5))
+    # Cartesian impedance: at rest on its target it asks for nothing; off target it accelerates the tool
+    # towards it (ẍ = J q̈_o points at the target).
+    params = rs.CartesianImpedanceParams()
+    params.orientation = "free"
+    ci = rs.CartesianImpedance(ur5e, params)
+    x = ci.tool_position(ur5e.home)
+    np.testing.assert_allclose(ci.compute(ur5e.home, np.zeros(6), rs.CartesianTarget(x)), 0, atol=1e-9)
+    goal = x + np.array([0.05, 0.0, 0.0])
+    qdd = ci.compute(ur5e.home, np.zeros(6), rs.CartesianTarget(goal))
+    xdd = ur5e.point_jacobian(ur5e.home, ur5e.flange, x) @ qdd
+    np.testing.assert_allclose(xdd, params.k_x * (goal - x), rtol=1e-6, atol=1e-9)
