@@ -1,4 +1,4 @@
-// Shared helpers of the Python bindings: conversions between numpy and Eigen with the sizes checked before
+// What the Python bindings share: conversions between numpy and Eigen with the sizes checked before
 // anything reaches Eigen, link lookups by index or name, and the InputError the checks raise.
 #pragma once
 
