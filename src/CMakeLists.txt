@@ -47,6 +47,7 @@ set(riskspace_core_sources
   trajectory.cpp
   baselines.cpp
   avoidance.cpp
+  ssm.cpp
   timing.cpp
   human_skeleton.cpp
   human.cpp

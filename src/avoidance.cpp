@@ -7,6 +7,8 @@
 
 #include "riskspace/errors.hpp"
 #include "riskspace/format.hpp"
+#include "riskspace/geometry.hpp"
+#include "riskspace/kinematics.hpp"
 
 namespace riskspace {
 
@@ -49,6 +51,9 @@ const AvoidanceConfig& checkedConfig(const Model& model, const AvoidanceConfig& 
                          formatNumber(j.stiffness[i]) + ", " + formatNumber(j.damping[i]),
                          "stiffness and damping must be non-negative and finite");
   }
+  if (c.law == AvoidanceKind::Ssm) checkSsmParams(c.ssm, model, src);
+  for (int b : c.ssm.bodies)
+    if (b < 0) throw InputError(src, 0, "ssm.bodies", std::to_string(b), "not a body of the scene");
   return c;
 }
 
@@ -60,7 +65,11 @@ AvoidanceController::AvoidanceController(const Model& model, const Scene& scene,
       vic_(std::make_shared<const RiskSpace>(model, scene, risk), config.vic),
       tj_(vic_.sharedSpace(), config.transpose_jacobian),
       vl_(vic_.sharedSpace(), config.velocity_level),
-      cartesian_(vic_.model(), config.nominal.cartesian) {}
+      cartesian_(vic_.model(), config.nominal.cartesian) {
+  for (int b : config_.ssm.bodies)
+    if (b >= static_cast<int>(scene.bodies.size()))
+      throw InputError("controller parameters", 0, "ssm.bodies", std::to_string(b), "not a body of the scene");
+}
 
 CommandKind AvoidanceController::commandKind() const noexcept {
   return config_.law == AvoidanceKind::VelocityLevel ? CommandKind::Velocity : CommandKind::Acceleration;
@@ -91,6 +100,7 @@ AvoidanceWorkspace::AvoidanceWorkspace(const AvoidanceController& c)
       ra(static_cast<Eigen::Index>(c.space().pairs().size())),
       ra_ref(static_cast<Eigen::Index>(c.space().pairs().size())),
       free(static_cast<size_t>(c.dof()), 1),
+      ssm_refs(c.dof()),
       qdd_prev(Eigen::VectorXd::Zero(c.dof())) {}
 
 bool saturateUniformly(Eigen::Ref<Eigen::VectorXd> v, const Eigen::VectorXd& limit) noexcept {
@@ -430,6 +440,53 @@ void priorityParts(const Eigen::VectorXd& a, AvoidanceWorkspace& ws, Command& ou
   t.saturated_joints = held;
 }
 
+// The ssm law's speed override for this cycle (ISO/TS 15066 speed and separation monitoring, as the open
+// speed-scaling layers do it): every robot body against every visible person body, the allowed speed
+// toward the person v_max (ssmAllowedSpeed) against the robot point's speed toward it now, v_r. A pair with
+// no room even at rest (v_max < 0) stops the robot (α = 0); a pair with v_r > v_max scales the override
+// by v_max / v_r (the robot moves at about α times the task's speed, so this brings v_r to v_max); the
+// override grows back at most at resume_rate once every pair allows it. Allocation-free.
+double ssmOverride(const AvoidanceController& ctrl, const AvoidanceWorkspace& ws, const RobotState& state,
+                   const SceneState& scene) noexcept {
+  const SsmParams& p = ctrl.config().ssm;
+  const RiskSpace& space = ctrl.space();
+  const RiskWorkspace& risk = ws.risk();
+  const Model& model = ctrl.model();
+  const double t_s_limits = p.decelerationFromLimits() ? ssmStopTime(p, model, state.qd, 0.0) : 0.0;
+  double target = 1.0;
+  const int bodies = static_cast<int>(scene.bodies.size());
+  const int count = p.bodies.empty() ? bodies : static_cast<int>(p.bodies.size());
+  for (int i = 0; i < count && target > 0; ++i) {
+    const int e = p.bodies.empty() ? i : p.bodies[static_cast<size_t>(i)];
+    const BodyMotion& bm = scene.bodies[static_cast<size_t>(e)];
+    if (!bm.visible) continue;
+    if (p.bodies.empty() && !bm.free_ends && bm.v.isZero(0) && bm.w.isZero(0)) continue;  // a still fixture
+    for (int rb = 0; rb < static_cast<int>(space.robotBodies().size()); ++rb) {
+      const DistanceResult g = distance(risk.robot_shapes[static_cast<size_t>(rb)], risk.env_shapes[static_cast<size_t>(e)]);
+      const Eigen::Vector3d n = g.normal;  // robot → person
+      const int link = space.robotBodies()[static_cast<size_t>(rb)].link;
+      const double v_r = pointVelocity(risk.kinematics, link, g.point_a).dot(n);
+      double v_h = p.human_speed;
+      if (p.measuredHumanSpeed()) {
+        const Eigen::Vector3d vp = bm.free_ends ? Eigen::Vector3d((1 - g.param_b) * bm.v0 + g.param_b * bm.v1)
+                                                : Eigen::Vector3d(bm.v + bm.w.cross(g.core_b - bm.pose.translation()));
+        v_h = std::max(0.0, -vp.dot(n));
+      }
+      const double at_rest = g.distance - p.fixedTerms() - v_h * p.reaction_time;
+      if (!(at_rest > 0)) {  // not even a robot at rest keeps the margin: stop (NaN too)
+        target = 0.0;
+        break;
+      }
+      if (!(v_r > 0)) continue;
+      const double a = p.decelerationFromLimits() ? (t_s_limits > 0 ? v_r / t_s_limits : kInf) : p.deceleration;
+      if (!std::isfinite(a)) continue;
+      const double v_max = ssmAllowedSpeed(p, g.distance, v_h, a);
+      if (v_r > v_max) target = std::min(target, ws.ssm_alpha * std::max(0.0, v_max) / v_r);
+    }
+  }
+  return std::clamp(std::min(target, ws.ssm_alpha + p.resume_rate / ctrl.config().control_rate), 0.0, 1.0);
+}
+
 }  // namespace
 
 ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, const RobotState& state,
@@ -445,16 +502,33 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
   const RiskWorkspace& risk = ws.vic.risk;
   t.avoiding = risk.m > 0;
 
-  // 2. The nominal task, on the kinematics the risk evaluation computed.
+  // 2. The nominal task, on the kinematics the risk evaluation computed. The ssm law first sets its speed
+  // override α and runs the task's references at α times their rate (velocities × α, accelerations × α²).
+  const References* task_refs = &refs;
+  if (c.law == AvoidanceKind::Ssm) {
+    ws.ssm_alpha = status == ControlStatus::Ok && !scene.stale ? ssmOverride(ctrl, ws, state, scene) : 0.0;
+    const double a = ws.ssm_alpha;
+    References& r = ws.ssm_refs;
+    r.q = refs.q;
+    r.qd = a * refs.qd;
+    r.qdd = (a * a) * refs.qdd;
+    r.cartesian = refs.cartesian;
+    r.cartesian.velocity *= a;
+    r.cartesian.acceleration *= a * a;
+    r.cartesian.angular_velocity *= a;
+    r.cartesian.angular_acceleration *= a * a;
+    t.speed_scale = a;
+    task_refs = &r;
+  }
   switch (c.nominal.kind) {
     case NominalTaskParams::Kind::None: ws.qdd_nominal.setZero(); break;
     case NominalTaskParams::Kind::JointImpedance:
-      c.nominal.joint.compute(state.q, state.qd, refs.q, refs.qd, refs.qdd, ws.qdd_nominal);
+      c.nominal.joint.compute(state.q, state.qd, task_refs->q, task_refs->qd, task_refs->qdd, ws.qdd_nominal);
       break;
     case NominalTaskParams::Kind::CartesianImpedance:
       ws.cartesian.setOrientationMode(c.nominal.orientation_off_while_avoiding && t.avoiding ? OrientationMode::Free
                                                                                               : c.nominal.cartesian.orientation);
-      ws.cartesian.compute(model, risk.kinematics, state.qd, refs.cartesian, ws.qdd_nominal);
+      ws.cartesian.compute(model, risk.kinematics, state.qd, task_refs->cartesian, ws.qdd_nominal);
       break;
   }
 
@@ -463,6 +537,12 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
   out.kind = CommandKind::Acceleration;
   const bool cartesian_task = c.nominal.kind == NominalTaskParams::Kind::CartesianImpedance;
   switch (c.law) {
+    case AvoidanceKind::Ssm:
+      // The slowed task; a stop (α = 0) is the braking command.
+      if (ws.ssm_alpha > 0) out.qdd = ws.qdd_nominal;
+      else brakingCommand(model, c.vic.brake_gain, state.qd, out.qdd);
+      if (status == ControlStatus::Ok && !out.qdd.allFinite()) status = ControlStatus::NonFiniteNominal;
+      break;
     case AvoidanceKind::None:
       out.qdd = ws.qdd_nominal;
       if (status == ControlStatus::Ok && !out.qdd.allFinite()) status = ControlStatus::NonFiniteNominal;
@@ -527,8 +607,8 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
           priorityVic(ctrl, ws, ws.risk().m, out);
         } else if (law_command && c.law == AvoidanceKind::TransposeJacobian) {
           priorityParts(ws.tj.avoidance, ws, out);
-        } else if (law_command) {
-          priorityVic(ctrl, ws, 0, out);  // no avoidance: the nominal task alone
+        } else if (law_command && !(c.law == AvoidanceKind::Ssm && ws.ssm_alpha == 0)) {
+          priorityVic(ctrl, ws, 0, out);  // no avoidance: the nominal task alone (the ssm law's slowed task)
         }
         clampInto(out.qdd, out.qdd_lo, out.qdd_hi);  // the braking command, and the last rounding
       }

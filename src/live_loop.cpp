@@ -208,7 +208,7 @@ SimulationSummary runLive(const SimulationConfig& c, RobotPort& robot, const std
       }
       scene_log.bodies = r->bodies;
       scene_log.time = r->t_now;
-      measureRobot(c, space, task, kin_log, kin_log_ref, moving, r->q, scene_log, r->refs, meas);
+      measureRobot(c, space, task, kin_log, kin_log_ref, moving, r->q, r->qd, scene_log, r->refs, meas);
       // The braking after the run's end is logged, not measured (as offline, the run ends at its duration).
       if (c.metrics.contains(r->t) && r->t <= run_end) acc.addTick(meas, r->t, tick, false, true);
       if (obs) {
@@ -238,6 +238,7 @@ SimulationSummary runLive(const SimulationConfig& c, RobotPort& robot, const std
   LiveExit exit = LiveExit::Completed;
   std::string exit_message;
   double t_end = 0, t_braked = -1;
+  double t_task = 0;  // the references' time (the ssm law advances it by its speed override)
   if (o.realtime && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) rep.scheduling = "memory not locked (mlockall refused); ";
 
   // The commanded positions of the last 100 ms (at least 4 commands), for the following check.
@@ -388,10 +389,11 @@ SimulationSummary runLive(const SimulationConfig& c, RobotPort& robot, const std
       }
       sensed.stale = stale || braking;
 
-      sampleReferences(c, t, joint_setpoint, refs);
+      sampleReferences(c, c.avoidance == AvoidanceKind::Ssm ? t_task : t, joint_setpoint, refs);
 
       // The cycle, and the integrated command.
       cycle(ctrl, ws, state, sensed, refs, cmd);
+      t_task += cmd.telemetry.speed_scale * dt;
       const bool saturated = integrateVelocity(ctrl, cmd, dt, state.qd) || cmd.telemetry.saturated;
       state.q += dt * state.qd;
       if (c.metrics.contains(t) && t <= run_end) {

@@ -56,6 +56,10 @@ const SampleColumn kSampleColumns[] = {
     {"ref_x", [](const Sample& s) { return s.tool_ref.x(); }, nullptr},
     {"ref_y", [](const Sample& s) { return s.tool_ref.y(); }, nullptr},
     {"ref_z", [](const Sample& s) { return s.tool_ref.z(); }, nullptr},
+    {"ssm_margin", [](const Sample& s) { return s.ssm_margin; }, nullptr},
+    {"ssm_separation", [](const Sample& s) { return s.ssm_separation; }, nullptr},
+    {"ssm_distance", [](const Sample& s) { return s.ssm_distance; }, nullptr},
+    {"speed_scale", [](const Sample& s) { return s.speed_scale; }, nullptr},
 };
 
 // Then one column per dof of each of these, prefix + dof name...
@@ -350,6 +354,7 @@ class JsonFile {
     n.value = &*it;
     return n;
   }
+  bool has(const Node& obj, const char* key) const { return obj.value->is_object() && obj.value->contains(key); }
   size_t size(const Node& list) const {
     if (!list.value->is_array()) fail(list, "expected a list");
     return list.value->size();
@@ -507,6 +512,20 @@ SimulationSummary readSummary(const fs::path& p) {
   safety("environment_contact", "max_penetration_m", s.environment_contact);
   safety("self_contact", "max_penetration_m", s.self_contact);
   safety("joint_limit", "max_excess", s.joint_limit);
+  if (f.has(r, "ssm")) {  // runs before SSM was measured have none
+    const JsonFile::Node n = f.member(r, "ssm");
+    s.ssm_least_margin_m = f.num(n, "least_margin_m", kInf);
+    s.ssm_least_margin_time_s = f.num(n, "least_margin_time_s");
+    const JsonFile::Node v = f.member(n, "violation");
+    s.ssm_violation.events = f.whole(v, "events");
+    s.ssm_violation.samples = f.whole(v, "samples");
+    s.ssm_violation.time_s = f.num(v, "time_s");
+    s.ssm_violation.first_s = f.num(v, "first_s", -1.0);
+    s.ssm_violation.worst = f.num(v, "max_shortfall_m");
+    s.task_slowed_s = f.num(n, "task_slowed_s");
+    s.task_stopped_s = f.num(n, "task_stopped_s");
+    s.task_delay_s = f.num(n, "task_delay_s");
+  }
   s.mujoco_contact_cycles = f.whole(r, "mujoco_contact_cycles");
   s.torque_saturated_cycles = f.whole(r, "torque_saturated_cycles");
   s.max_joint_torque_nm = f.num(r, "max_joint_torque_nm", std::numeric_limits<double>::quiet_NaN());  // null: no torques
@@ -768,6 +787,12 @@ std::string summaryJson(const SimulationSummary& s) {
   j["environment_contact"] = safety(s.environment_contact, "max_penetration_m");
   j["self_contact"] = safety(s.self_contact, "max_penetration_m");
   j["joint_limit"] = safety(s.joint_limit, "max_excess");
+  j["ssm"] = {{"least_margin_m", number(s.ssm_least_margin_m)},
+              {"least_margin_time_s", s.ssm_least_margin_time_s},
+              {"violation", safety(s.ssm_violation, "max_shortfall_m")},
+              {"task_slowed_s", s.task_slowed_s},
+              {"task_stopped_s", s.task_stopped_s},
+              {"task_delay_s", s.task_delay_s}};
   j["mujoco_contact_cycles"] = s.mujoco_contact_cycles;
   j["torque_saturated_cycles"] = s.torque_saturated_cycles;
   j["max_joint_torque_nm"] = number(s.max_joint_torque_nm);

@@ -329,6 +329,33 @@ void controller(const YamlField& f, SimulationConfig& c) {
   if (f.has("n")) c.velocity_level.n = positive(f["n"]);
 }
 
+// Speed and separation monitoring (ssm.hpp; docs/scenarios.md `ssm`).
+void ssm(const YamlField& f, SimulationConfig& c) {
+  f.checkKeys({"reaction_time", "deceleration", "intrusion", "sensor_uncertainty", "robot_uncertainty", "human_speed",
+               "resume_rate"});
+  SsmParams& p = c.ssm;
+  if (f.has("reaction_time")) p.reaction_time = nonNegative(f["reaction_time"]);
+  if (f.has("deceleration")) {
+    const YamlField d = f["deceleration"];
+    if (d.asString() == "limits") p.deceleration = std::numeric_limits<double>::quiet_NaN();
+    else p.deceleration = positive(d);
+  }
+  if (f.has("intrusion")) p.intrusion = nonNegative(f["intrusion"]);
+  if (f.has("sensor_uncertainty")) p.sensor_uncertainty = nonNegative(f["sensor_uncertainty"]);
+  if (f.has("robot_uncertainty")) p.robot_uncertainty = nonNegative(f["robot_uncertainty"]);
+  if (f.has("human_speed")) {
+    const YamlField h = f["human_speed"];
+    if (h.asString() == "measured") p.human_speed = std::numeric_limits<double>::quiet_NaN();
+    else p.human_speed = nonNegative(h);
+  }
+  if (f.has("resume_rate")) p.resume_rate = positive(f["resume_rate"]);
+  if (p.decelerationFromLimits()) {
+    bool any = false;
+    for (int j = 0; j < c.model.dof(); ++j) any |= std::isfinite(c.model.accelerationLimits()[j]);
+    if (!any) f.fail("the robot has no joint acceleration limits for deceleration: limits; give a deceleration [m/s²]");
+  }
+}
+
 void nominal(const YamlField& f, SimulationConfig& c) {
   const Model& m = c.model;
   const std::string type = f["type"].asString();
@@ -620,7 +647,7 @@ namespace {
 SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& source, const std::string& base_dir) {
   const YamlField root(source, doc, "");
   root.checkKeys({"name", "description", "robot", "base", "initial", "duration", "rates", "plant", "risk", "controller",
-                  "nominal", "environment", "output", "metrics"});
+                  "nominal", "environment", "output", "metrics", "ssm"});
   SimulationConfig c;
   c.source = source;
   c.name = root.has("name") ? root["name"].asString() : fs::path(source).stem().string();
@@ -707,6 +734,14 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
   c.nominal.joint_setpoint = c.q0;
   if (root.has("nominal")) nominal(root["nominal"], c);
   if (root.has("environment")) environment(root["environment"], c, base_dir);
+  if (root.has("ssm")) ssm(root["ssm"], c);
+  // The people SSM measures to: the tracked people's segments (none: every moving body, simulator.hpp).
+  for (const HumanBodies& h : c.humans) c.ssm.bodies.insert(c.ssm.bodies.end(), h.bodies.begin(), h.bodies.end());
+  if (c.avoidance == AvoidanceKind::Ssm && !root.has("ssm") && c.ssm.decelerationFromLimits()) {
+    bool any = false;
+    for (int j = 0; j < c.model.dof(); ++j) any |= std::isfinite(c.model.accelerationLimits()[j]);
+    if (!any) root.fail("controller.type ssm on a robot without joint acceleration limits needs ssm.deceleration [m/s²]");
+  }
   if (root.has("metrics")) {
     const YamlField mf = root["metrics"];
     mf.checkKeys({"from", "to"});

@@ -79,6 +79,10 @@ AvoidanceConfig controllerConfig(const SimulationConfig& c) {
   a.vic = c.vic;
   a.transpose_jacobian = c.transpose_jacobian;
   a.velocity_level = c.velocity_level;
+  a.ssm = c.ssm;
+  if (a.ssm.bodies.empty())  // every moving body: the scripted ones and the tracked people's
+    for (size_t b = 0; b < c.scene.bodies.size(); ++b)
+      if (c.scripts.size() == c.scene.bodies.size() && (c.scripts[b].path || c.scripts[b].human >= 0)) a.ssm.bodies.push_back(static_cast<int>(b));
   a.nominal = c.nominal;
   a.limits.saturate = c.saturate;
   a.limits.saturation = c.saturation;
@@ -91,8 +95,8 @@ AvoidanceConfig controllerConfig(const SimulationConfig& c) {
 
 
 void measureRobot(const SimulationConfig& c, const RiskSpace& space, const CartesianImpedance& task, KinematicsWorkspace& kin_robot, KinematicsWorkspace& kin_ref,
-                  const std::vector<bool>& moving, const Eigen::VectorXd& q_robot, const SceneState& truth, const References& refs,
-                  RobotMeasurement& out) {
+                  const std::vector<bool>& moving, const Eigen::VectorXd& q_robot, const Eigen::VectorXd& qd_robot,
+                  const SceneState& truth, const References& refs, RobotMeasurement& out) {
   const Model& model = c.model;
   const int n = model.dof();
   double min_env = std::numeric_limits<double>::infinity(), min_self = min_env, margin = min_env, excess = 0;
@@ -139,6 +143,43 @@ void measureRobot(const SimulationConfig& c, const RiskSpace& space, const Carte
   out.tool = tool;
   out.tool_ref = tool_ref;
   out.tracking = (tool - tool_ref).norm();
+
+  // Speed and separation monitoring (ssm.hpp): every robot body against every visible person body, the
+  // robot's point velocities from its link twists (kin_ref is scratch now), the person's from the scene.
+  const SsmParams& p = c.ssm;
+  out.ssm_margin = std::numeric_limits<double>::infinity();
+  out.ssm_separation = out.ssm_distance = std::numeric_limits<double>::quiet_NaN();
+  forwardKinematics(model, kin_ref, q_robot, qd_robot);
+  const double t_s_limits = p.decelerationFromLimits() ? ssmStopTime(p, model, qd_robot, 0.0) : 0.0;
+  bool stoppable = !p.decelerationFromLimits();  // a stopping time needs a deceleration or some joint's limit
+  for (int j = 0; j < n; ++j) stoppable |= std::isfinite(model.accelerationLimits()[j]) && model.accelerationLimits()[j] > 0;
+  for (int e = 0; stoppable && e < static_cast<int>(c.scene.bodies.size()); ++e) {
+    const bool person = p.bodies.empty() ? moving[static_cast<size_t>(e)] : std::find(p.bodies.begin(), p.bodies.end(), e) != p.bodies.end();
+    if (!person) continue;
+    const BodyMotion& bm = truth.bodies[static_cast<size_t>(e)];
+    if (!bm.visible || !bm.pose.matrix().allFinite() || !bm.p0.allFinite() || !bm.p1.allFinite()) continue;
+    const WorldShape b = environmentWorldShape(space, truth, e);
+    for (int rb = 0; rb < static_cast<int>(space.robotBodies().size()); ++rb) {
+      const DistanceResult g = distance(robotWorldShape(space, kin_ref, rb), b);
+      const Vector3d& n = g.normal;  // robot → person
+      const int link = space.robotBodies()[static_cast<size_t>(rb)].link;
+      const double v_r = std::max(0.0, pointVelocity(kin_ref, link, g.point_a).dot(n));
+      double v_h = p.human_speed;
+      if (p.measuredHumanSpeed()) {
+        const Vector3d vp = bm.free_ends ? Vector3d((1 - g.param_b) * bm.v0 + g.param_b * bm.v1)
+                                         : Vector3d(bm.v + bm.w.cross(g.core_b - bm.pose.translation()));
+        v_h = std::max(0.0, -vp.dot(n));
+      }
+      const double t_s = p.decelerationFromLimits() ? t_s_limits : ssmStopTime(p, model, qd_robot, v_r);
+      const SsmTerms terms = ssmSeparation(p, v_h, v_r, t_s);
+      const double margin = g.distance - terms.separation;
+      if (margin < out.ssm_margin) {
+        out.ssm_margin = margin;
+        out.ssm_separation = terms.separation;
+        out.ssm_distance = g.distance;
+      }
+    }
+  }
 }
 
 void prepareSample(const SimulationConfig& c, Sample& s) {
@@ -168,6 +209,10 @@ void fillSample(const SimulationConfig& c, const RiskSpace& space, const SceneSt
   s.saturated = saturated;
   s.contacts = contacts;
   s.stale = tel.stale;
+  s.ssm_margin = meas.ssm_margin;
+  s.ssm_separation = meas.ssm_separation;
+  s.ssm_distance = meas.ssm_distance;
+  s.speed_scale = tel.speed_scale;
   s.q = q;
   s.qd = qd;
   s.qdd = qdd;
@@ -196,6 +241,11 @@ void SummaryAccumulator::addTick(const RobotMeasurement& m, double t, double tic
   trackSafety(sum_.self_contact, in_self_contact_, m.min_self < 0, t, tick, std::max(0.0, -m.min_self));
   trackSafety(sum_.joint_limit, beyond_limit_, m.excess > 0, t, tick, m.excess);
   if (m.in_buffer && counts_time) sum_.time_in_buffer_s += tick;
+  if (m.ssm_margin < sum_.ssm_least_margin_m) {
+    sum_.ssm_least_margin_m = m.ssm_margin;
+    sum_.ssm_least_margin_time_s = t;
+  }
+  trackSafety(sum_.ssm_violation, ssm_violating_, m.ssm_margin < 0, t, tick, std::max(0.0, -m.ssm_margin));
   track_sq_ += m.tracking * m.tracking;
   ++track_n_;
   sum_.tracking_error_max_m = std::max(sum_.tracking_error_max_m, m.tracking);
@@ -288,6 +338,9 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
   sum.metrics = c.metrics;
   bool contact_since_tick = false;
   SummaryAccumulator acc(sum);
+  // The references' time: the run's, or (the ssm law) advanced by its speed override α each cycle.
+  const bool scaled_time = c.avoidance == AvoidanceKind::Ssm;
+  double t_task = 0.0;
   LatencyHistogram cycle_us;
   Region last_region = Region::Outside;
   bool first = true;
@@ -327,7 +380,7 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
     sensed.stale = stale;
     if (mj) mj->getState(state.q, state.qd);
 
-    sampleReferences(c, t, joint_setpoint, refs);
+    sampleReferences(c, scaled_time ? t_task : t, joint_setpoint, refs);
 
     // The control cycle (timed).
     const auto t0 = std::chrono::steady_clock::now();
@@ -336,6 +389,13 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
     cycle_us.add(std::chrono::duration<double, std::micro>(t1 - t0).count());
     const CycleTelemetry& tel = cmd.telemetry;
     if (tel.stale) ++sum.stale_cycles;
+    if (scaled_time) {
+      if (k < steps && c.metrics.contains(t)) {
+        if (tel.speed_scale < 1.0) sum.task_slowed_s += dt;
+        if (tel.speed_scale <= 0.0) sum.task_stopped_s += dt;
+      }
+      t_task += tel.speed_scale * dt;
+    }
     if (human_hidden) ++sum.human_hidden_cycles;
     if (tel.status != ControlStatus::Ok) ++sum.nonfinite_commands;
     bool saturated = tel.saturated;
@@ -397,7 +457,7 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
     const bool log_tick = k % log_every == 0;
     RobotMeasurement meas;
     if (metric_tick || log_tick) {
-      measureRobot(c, space, task, kin_robot, kin_ref, moving, q_robot, truth, refs, meas);
+      measureRobot(c, space, task, kin_robot, kin_ref, moving, q_robot, qd_robot, truth, refs, meas);
       if (metric_tick && measuring) {
         acc.addTick(meas, t, static_cast<double>(command_every) * dt, contact_since_tick, k < steps);
         contact_since_tick = false;
@@ -423,6 +483,7 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
   }
   for (const HumanSnapshot& h : human_sensed) sum.human_frames_used += h.arrived;
   acc.finish();
+  if (scaled_time) sum.task_delay_s = std::max(0.0, static_cast<double>(steps + 1) * dt - t_task);
   sum.cycle_time_us_max = cycle_us.max();
   sum.cycle_time_us_p99 = cycle_us.quantile(0.99);
   sum.cycle_time_us_median = cycle_us.quantile(0.5);

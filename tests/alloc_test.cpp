@@ -23,7 +23,7 @@ using Eigen::VectorXd;
 
 const std::string kScenarios = std::string(RISKSPACE_SOURCE_DIR) + "/scenarios";
 constexpr AvoidanceKind kLaws[] = {AvoidanceKind::None, AvoidanceKind::VirtualImpedance, AvoidanceKind::TransposeJacobian,
-                                   AvoidanceKind::VelocityLevel};
+                                   AvoidanceKind::VelocityLevel, AvoidanceKind::Ssm};
 
 struct CycleCounts {
   std::size_t allocations = 0;

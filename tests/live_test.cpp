@@ -62,7 +62,8 @@ double minDistanceToTruth(const SimulationConfig& offline, const Trajectory& tra
     if (traj.t[i] > until) break;
     offline.humans[0].track->truth(traj.t[i], snap);
     placePerson(offline.humans[0], ctrl.space().scene(), snap, truth);
-    measureRobot(offline, ctrl.space(), ctrl.cartesianTask(), kin, kin_ref, moving, traj.q[i], truth, refs, m);
+    measureRobot(offline, ctrl.space(), ctrl.cartesianTask(), kin, kin_ref, moving, traj.q[i],
+                 Eigen::VectorXd::Zero(offline.model.dof()), truth, refs, m);
     least = std::min(least, m.min_env);
   }
   return least;

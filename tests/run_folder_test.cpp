@@ -145,6 +145,10 @@ TEST_F(WrittenRun, TheColumnsAreWhatTheObserverSaw) {
       {"ref_x", [](const Sample& s) { return s.tool_ref.x(); }},
       {"ref_y", [](const Sample& s) { return s.tool_ref.y(); }},
       {"ref_z", [](const Sample& s) { return s.tool_ref.z(); }},
+      {"ssm_margin", [](const Sample& s) { return s.ssm_margin; }},
+      {"ssm_separation", [](const Sample& s) { return s.ssm_separation; }},
+      {"ssm_distance", [](const Sample& s) { return s.ssm_distance; }},
+      {"speed_scale", [](const Sample& s) { return s.speed_scale; }},
   };
   for (size_t j = 0; j < dofs.size(); ++j) {
     const int i = static_cast<int>(j);
@@ -166,7 +170,7 @@ TEST_F(WrittenRun, TheColumnsAreWhatTheObserverSaw) {
   EXPECT_EQ(cols[0], "t");
   EXPECT_EQ(cols[1], "status");
   EXPECT_EQ(cols[2], "region");
-  EXPECT_EQ(cols[21], "q_joint1");
+  EXPECT_EQ(cols[25], "q_joint1");
   EXPECT_EQ(cols.back(), "rod_bz");
 
   const std::vector<Sample>& seen = writer_->samples;

@@ -233,7 +233,7 @@ TEST(ScenarioErrors, UnknownChoiceSuggestsTheClosest) {
                    "controller:",      // 3
                    "  type: vik"}),    // 4
               {4, "controller.type", "vik",
-               "unknown choice (expected one of: vic, transpose_jacobian, velocity_level, none); did you mean 'vic'?"});
+               "unknown choice (expected one of: vic, transpose_jacobian, velocity_level, none, ssm); did you mean 'vic'?"});
 }
 
 // ---- files --------------------------------------------------------------------------------------------

@@ -33,6 +33,7 @@
 #include "riskspace/nominal.hpp"
 #include "riskspace/risk.hpp"
 #include "riskspace/scene.hpp"
+#include "riskspace/ssm.hpp"
 #include "riskspace/enum_names.hpp"
 
 namespace riskspace {
@@ -43,11 +44,15 @@ enum class AvoidanceKind {
   VirtualImpedance,   ///< the paper's law, with its boundary layer ("vic")
   TransposeJacobian,  ///< Eq. 34 ("transpose_jacobian")
   VelocityLevel,      ///< Eq. 35-36, a joint velocity command ("velocity_level")
+  /// Speed and separation monitoring (ISO/TS 15066), the industrial alternative ("ssm"): the nominal task
+  /// slowed down by a speed override so that the separation margin stays >= 0, braked to a stop when no
+  /// speed is allowed; it never moves the robot away (docs/math.md §9)
+  Ssm,
 };
 const char* avoidanceKindName(AvoidanceKind kind);
 template <>
 struct EnumNames<AvoidanceKind> {
-  static constexpr std::array<NamedValue<AvoidanceKind>, 4> table{{{AvoidanceKind::VirtualImpedance, "vic"}, {AvoidanceKind::TransposeJacobian, "transpose_jacobian"}, {AvoidanceKind::VelocityLevel, "velocity_level"}, {AvoidanceKind::None, "none"}}};
+  static constexpr std::array<NamedValue<AvoidanceKind>, 5> table{{{AvoidanceKind::VirtualImpedance, "vic"}, {AvoidanceKind::TransposeJacobian, "transpose_jacobian"}, {AvoidanceKind::VelocityLevel, "velocity_level"}, {AvoidanceKind::None, "none"}, {AvoidanceKind::Ssm, "ssm"}}};
 };
 
 /// The robot's own task q̈_o, kept in the risk Jacobian's null space by the virtual impedance law.
@@ -97,6 +102,8 @@ struct AvoidanceConfig {
   VicParams vic;
   TransposeJacobianParams transpose_jacobian;
   VelocityLevelParams velocity_level;
+  /// The ssm law's separation (its `bodies` are the people it keeps its distance to; empty: every body).
+  SsmParams ssm;
   NominalTaskParams nominal;
   LimitOptions limits;
   double control_rate = 20000.0;  ///< [Hz] the rate cycle() runs at
@@ -146,6 +153,9 @@ struct CycleTelemetry {
   double task_scale = 1.0;           ///< priority saturation: the share of the nominal task kept (0..1)
   double avoidance_scale = 1.0;      ///< priority saturation: the share of the avoidance kept (< 1: it alone was infeasible)
   int saturated_joints = 0;          ///< priority saturation: joints held at a bound while the others were re-solved
+  /// The ssm law: its speed override α in [0, 1] (the nominal task's references run at α times their rate;
+  /// the caller advances the references' time by α dt); 1 for the other laws.
+  double speed_scale = 1.0;
 };
 
 /// The command of one cycle and its telemetry.
@@ -207,6 +217,9 @@ struct AvoidanceWorkspace {
   RowMatrix Jw;
   Eigen::VectorXd y, yw, uty, qdd_o_w, avoid, task, held, best, ra, ra_ref;
   std::vector<char> free;
+  // The ssm law: its speed override (kept between cycles) and the references scaled by it.
+  double ssm_alpha = 1.0;
+  References ssm_refs;
   Eigen::VectorXd qdd_prev;  ///< the last cycle's acceleration command (the jerk limits' reference)
   bool has_prev = false;
   const RiskWorkspace& risk() const noexcept { return vic.risk; }

@@ -89,6 +89,9 @@ struct SimulationConfig {
   VicParams vic;
   TransposeJacobianParams transpose_jacobian;
   VelocityLevelParams velocity_level;
+  /// Speed and separation monitoring: measured in every run, and the ssm law's parameters. Its `bodies`:
+  /// the tracked people's segments (the loader sets them); empty: every moving body.
+  SsmParams ssm;
   NominalTask nominal;
   Eigen::VectorXd q0, qd0;
   double duration = 5.0;
@@ -117,6 +120,11 @@ struct Sample {
   bool saturated = false;
   int contacts = 0;  ///< MuJoCo robot-environment contacts (MuJoCo plant)
   bool stale = false;  ///< some tracked person's data is stale: the robot is braked
+  /// SSM (ssm.hpp): the least ssm_margin over robot body × person body pairs, and that pair's separation
+  /// and distance (+inf, NaN, NaN when no person is visible); the ssm law's speed override.
+  double ssm_margin = std::numeric_limits<double>::infinity();
+  double ssm_separation = std::numeric_limits<double>::quiet_NaN(), ssm_distance = std::numeric_limits<double>::quiet_NaN();
+  double speed_scale = 1.0;
   Eigen::VectorXd q, qd, qdd;
   Eigen::Vector3d tool = Eigen::Vector3d::Zero(), tool_ref = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> body_points;  ///< per environment body: two world points (capsule ends, or the pose origin twice)
@@ -200,6 +208,13 @@ struct SimulationSummary {
   int region_transitions = 0;
   double time_in_buffer_s = 0;  ///< time with some robot body closer than d_C to a visible environment body (true distances)
   double max_joint_acc_rad_s2 = 0;
+  /// Speed and separation monitoring (ISO/TS 15066), at the command rate: the least ssm_margin (+inf: no
+  /// person was ever visible) and when; episodes and time with the margin < 0 (worst: the deepest shortfall).
+  double ssm_least_margin_m = std::numeric_limits<double>::infinity(), ssm_least_margin_time_s = 0;
+  SafetyCount ssm_violation;
+  /// The task's progress under a speed override (the ssm law; 0 for the others): time slowed (α < 1), time
+  /// stopped (α = 0) and how far the references' time fell behind the run's.
+  double task_slowed_s = 0, task_stopped_s = 0, task_delay_s = 0;
   /// Safety, measured on the robot as the plant has it (not on the command), at the command rate:
   /// robot–environment contact (true distance < 0, or a MuJoCo contact), self contact (a self pair of the
   /// risk space at distance < 0) and joint-limit violations (a joint beyond its position limit).
@@ -252,14 +267,20 @@ struct RobotMeasurement {
   double excess = 0;     ///< largest excess beyond a position limit (0: none)
   double tracking = 0;   ///< [m] tool position error against its reference
   bool in_buffer = false;  ///< some robot body is closer than its environment body's buffer (d_C)
+  /// SSM: the least ssm_margin [m] over robot body × person body pairs (+inf: no person visible), and that
+  /// pair's ssm_separation and distance (NaN when none).
+  double ssm_margin = std::numeric_limits<double>::infinity();
+  double ssm_separation = std::numeric_limits<double>::quiet_NaN(), ssm_distance = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d tool = Eigen::Vector3d::Zero(), tool_ref = Eigen::Vector3d::Zero();
 };
 /// Every robot body against every visible environment body (exact distances), the self pairs, the joint
-/// limits and the tool error, at q_robot. `moving[b]`: body b moves (a static body is not measured against
+/// limits and the tool error, at q_robot; the SSM margin of every robot body against every visible person
+/// body, with the robot moving at qd_robot. `moving[b]`: body b moves (a static body is not measured against
 /// the robot's base bodies).
 void measureRobot(const SimulationConfig& config, const RiskSpace& space, const CartesianImpedance& task,
                   KinematicsWorkspace& kin_robot, KinematicsWorkspace& kin_ref, const std::vector<bool>& moving,
-                  const Eigen::VectorXd& q_robot, const SceneState& scene, const References& refs, RobotMeasurement& out);
+                  const Eigen::VectorXd& q_robot, const Eigen::VectorXd& qd_robot, const SceneState& scene,
+                  const References& refs, RobotMeasurement& out);
 
 /// Sizes a Sample for the config's model and scene (once, before the run: then fillSample allocates nothing).
 void prepareSample(const SimulationConfig& config, Sample& sample);
@@ -281,7 +302,7 @@ class SummaryAccumulator {
 
  private:
   SimulationSummary& sum_;
-  bool in_contact_ = false, in_self_contact_ = false, beyond_limit_ = false;
+  bool in_contact_ = false, in_self_contact_ = false, beyond_limit_ = false, ssm_violating_ = false;
   double track_sq_ = 0;
   long track_n_ = 0;
 };
