@@ -46,7 +46,7 @@ enum class AvoidanceKind {
   VelocityLevel,      ///< Eq. 35-36, a joint velocity command ("velocity_level")
   /// Speed and separation monitoring (ISO/TS 15066), the industrial alternative ("ssm"): the nominal task
   /// slowed down by a speed override so that the separation margin stays >= 0, braked to a stop when no
-  /// speed is allowed; it never moves the robot away (docs/math.md §9)
+  /// speed is allowed; it never moves the robot away (docs/math.md §8)
   Ssm,
 };
 const char* avoidanceKindName(AvoidanceKind kind);

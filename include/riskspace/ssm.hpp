@@ -1,5 +1,5 @@
 // Speed and separation monitoring (ISO/TS 15066:2016, 5.5.4.2.3): the protective separation distance of
-// one robot point and one person point, and the speed toward the person it allows (docs/math.md §9,
+// one robot point and one person point, and the speed toward the person it allows (docs/math.md §8,
 // docs/safety.md).
 //
 //   ssm_separation = S_h + S_r + S_s + C + Z_d + Z_r
