@@ -273,6 +273,13 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
     for (size_t i : srows) v.push_back(sigma && m[i] == 0 ? json(nullptr) : numberOrNull(c[i]));
     series[name] = v;
   }
+  // The SSM margin, when some person was visible (run folders from before SSM was measured have none).
+  if (ts.has("ssm_margin") && std::any_of(ts["ssm_margin"].begin(), ts["ssm_margin"].end(), [](double v) { return std::isfinite(v); })) {
+    const std::vector<double>& c = ts["ssm_margin"];
+    json v = json::array();
+    for (size_t i : srows) v.push_back(numberOrNull(c[i]));
+    series["ssm_margin"] = v;
+  }
   data["series"] = series;
   json intervals = json::array();
   bool in = false;

@@ -1,5 +1,5 @@
 // The time-series plots (uPlot): closest distances (to the environment and of the robot to itself), the
-// joint-limit margin, ‖r₊‖, tracking error and σ_min against time, the
+// joint-limit margin, ‖r₊‖, tracking error, σ_min and the SSM margin against time, the
 // boundary-layer intervals shaded, a cursor at the replay time, x zoom shared by all plots, and a click
 // that moves the replay to the time clicked.
 import uPlot from 'uplot';
@@ -39,6 +39,11 @@ function specs(data) {
       name: 'sigma_min', title: 'σ_min', unit: '', stroke: '#ba68c8', log: true,
       lines: sThre === null ? [] : [{ label: 'σ_thre', value: sThre, stroke: '#ffb74d' }],
     },
+    // ISO/TS 15066 speed and separation monitoring: distance − protective separation (< 0: violated).
+    ...(data.series && data.series.ssm_margin ? [{
+      name: 'ssm_margin', title: 'SSM margin', unit: 'm', stroke: '#4dd0e1',
+      lines: [{ label: 'violation', value: 0, stroke: '#e53935' }],
+    }] : []),
   ];
 }
 

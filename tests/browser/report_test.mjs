@@ -42,6 +42,10 @@ function readCsv(path) {
   };
 }
 
+// The SSM margin is plotted when some person was visible (a finite margin in timeseries.csv).
+const ssmPlotted = readCsv(join(dirname(resolve(summaryArg)), 'timeseries.csv')).column('ssm_margin').some(Number.isFinite);
+const plotCount = ssmPlotted ? 6 : 5;
+
 const failures = [];
 let checks = 0;
 function check(ok, what, detail = '') {
@@ -167,7 +171,8 @@ try {
   for (let i = 0; i < after.pixels.length; ++i) if (Math.abs(after.pixels[i] - before.pixels[i]) > 8) ++changed;
   check(changed > 500, 'moving the slider changes the drawn pose', `${changed} colour channels changed`);
   const names = Object.keys(after.cursor);
-  check(names.length === 5 && names.includes('min_joint_margin'), 'five plots (distances, joint margin, ‖r₊‖, tracking error, σ_min)', names.join(', '));
+  check(names.length === plotCount && names.includes('min_joint_margin') && names.includes('ssm_margin') === ssmPlotted,
+    `${plotCount} plots (distances, joint margin, ‖r₊‖, tracking error, σ_min${ssmPlotted ? ', SSM margin' : ''})`, names.join(', '));
   const ticks = await page.evaluate(() => Object.fromEntries(Object.entries(window.riskspaceReport.plots).map(([n, u]) => [n, (u.axes[1]._values || []).filter((v) => v !== '')])));
   // ... that read back as evenly spaced values on the linear axes (no "0, 0, 0", no "0.20, 0.23, 0.25").
   const even = (v) => {
@@ -341,7 +346,7 @@ try {
         cursorOk: Math.abs(cursor - u.valToPos(t, 'x')) < 1.5, summaryRows: document.querySelectorAll('.rs-summary tbody tr').length,
       };
     });
-    check(noGl.ready === '1' && noGl.replay === null && /3D view unavailable/.test(noGl.message) && noGl.plots === 5 && noGl.timeOk &&
+    check(noGl.ready === '1' && noGl.replay === null && /3D view unavailable/.test(noGl.message) && noGl.plots === plotCount && noGl.timeOk &&
           noGl.cursorOk && noGl.summaryRows === leaves.length && pageErrors.length === 0,
     'without WebGL the page says so and the plots, their cursor and the summary still work',
     `${noGl.message}; ${noGl.plots} plots, cursor ${noGl.cursorOk ? 'follows' : 'does not follow'}, ${noGl.summaryRows} summary rows, ${pageErrors.length} page errors`);
