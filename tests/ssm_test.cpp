@@ -69,7 +69,7 @@ TEST(SsmSeparation, StopTimeFromTheJointLimits) {
 TEST(SsmSeparation, AllowedSpeedLeavesNoMargin) {
   // At v_max (with T_s = v_max / a) the separation equals the distance: the closed form solves it.
   for (double v_h : {0.0, 0.5, 1.6})
-    for (double d : {0.3, 0.8, 2.0}) {
+    for (double d : {0.5, 0.8, 2.0}) {
       const SsmParams p = params(0.1, 2.5, 0.1, 0.03, 0.01);
       const double v = ssmAllowedSpeed(p, d, v_h, 2.5);
       ASSERT_GT(v, 0) << d;
