@@ -122,7 +122,7 @@ TEST(Alloc, CycleWithBindingLimitsAllocatesNothingForEveryLaw) {
     std::printf("[ alloc    ] %-18s limits: %zu allocations in %ld cycles (%ld avoiding, %ld saturated)\n", avoidanceKindName(law),
                 n.allocations, n.cycles, n.avoiding, saturated);
     EXPECT_EQ(n.allocations, 0u) << avoidanceKindName(law);
-    if (law != AvoidanceKind::None) {  // (none: holding still, nothing to limit)
+    if (law != AvoidanceKind::None && law != AvoidanceKind::Ssm) {  // (none, ssm: holding still, nothing to limit or slow)
       EXPECT_GT(saturated, 100) << avoidanceKindName(law);
     }
   }

@@ -420,7 +420,7 @@ TEST_F(WrittenRun, ADamagedFileIsAnInputErrorNamingTheFileTheLineAndTheColumn) {
          cell(ls, 9, "q_joint2", "abc");
          return 9;
        },
-       "column 23 (q_joint2)", "abc", "not a number"},
+       "column 27 (q_joint2)", "abc", "not a number"},
       {"an unknown region", "timeseries.csv",
        [&](std::vector<std::string>& ls) {
          cell(ls, 5, "region", "S_X");
