@@ -13,7 +13,8 @@
 // the model's joint acceleration limits, or v_r / a_s for a configured deceleration a_s). The names keep
 // these apart from the region S_P of the virtual impedance law.
 //
-// Everything here is allocation-free and noexcept (the ssm law calls it in the control cycle).
+// Everything here but checkSsmParams is allocation-free and noexcept (the ssm law calls it in the
+// control cycle).
 #pragma once
 
 #include <Eigen/Core>
