@@ -23,7 +23,7 @@ using Eigen::VectorXd;
 
 const std::string kScenarios = std::string(RISKSPACE_SOURCE_DIR) + "/scenarios";
 constexpr AvoidanceKind kLaws[] = {AvoidanceKind::None, AvoidanceKind::VirtualImpedance, AvoidanceKind::TransposeJacobian,
-                                   AvoidanceKind::VelocityLevel};
+                                   AvoidanceKind::VelocityLevel, AvoidanceKind::Ssm};
 
 struct CycleCounts {
   std::size_t allocations = 0;
@@ -122,7 +122,7 @@ TEST(Alloc, CycleWithBindingLimitsAllocatesNothingForEveryLaw) {
     std::printf("[ alloc    ] %-18s limits: %zu allocations in %ld cycles (%ld avoiding, %ld saturated)\n", avoidanceKindName(law),
                 n.allocations, n.cycles, n.avoiding, saturated);
     EXPECT_EQ(n.allocations, 0u) << avoidanceKindName(law);
-    if (law != AvoidanceKind::None) {  // (none: holding still, nothing to limit)
+    if (law != AvoidanceKind::None && law != AvoidanceKind::Ssm) {  // (none, ssm: holding still, nothing to limit or slow)
       EXPECT_GT(saturated, 100) << avoidanceKindName(law);
     }
   }
