@@ -95,10 +95,22 @@ TEST(LiveLoop, TheDemoLiveReproducesTheOfflineRun) {
   EXPECT_EQ(live.environment_contact.events, 0);
   // The offline run sees the person through the same sensing model at the same frame times; live, frames
   // are taken at the loop's cycles and the robot follows through its own 2 ms cycle: the differences are the
-  // loop's lateness and the robot's lag, a few milliseconds of motion.
-  EXPECT_NEAR(live_truth, offline.min_distance_m, 0.02) << "offline " << offline.min_distance_m;
+  // loop's lateness and the robot's lag, a few milliseconds. The demo's clearance depends on that phase
+  // (docs/live.md): the live run is compared with the offline runs whose person is shifted by -10 to +10 ms.
+  double lo = offline.min_distance_m, hi = lo, rms_lo = offline.tracking_error_rms_m, rms_hi = rms_lo;
+  for (const char* offset : {"-1.21", "-1.205", "-1.195", "-1.19"}) {
+    const SimulationSummary shifted = simulate(loadScenario(kDemo, {{"environment.0.human.time_offset", offset}}));
+    EXPECT_EQ(shifted.safety_violations, 0) << "the offline demo at time_offset " << offset;
+    lo = std::min(lo, shifted.min_distance_m);
+    hi = std::max(hi, shifted.min_distance_m);
+    rms_lo = std::min(rms_lo, shifted.tracking_error_rms_m);
+    rms_hi = std::max(rms_hi, shifted.tracking_error_rms_m);
+  }
+  EXPECT_GE(live_truth, lo - 0.01) << "offline band " << lo << " to " << hi << " m";
+  EXPECT_LE(live_truth, hi + 0.01) << "offline band " << lo << " to " << hi << " m";
   EXPECT_GT(live_truth, 0.0);
-  EXPECT_NEAR(live.tracking_error_rms_m, offline.tracking_error_rms_m, 0.02) << "offline " << offline.tracking_error_rms_m;
+  EXPECT_GE(live.tracking_error_rms_m, rms_lo - 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
+  EXPECT_LE(live.tracking_error_rms_m, rms_hi + 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
   EXPECT_GT(l.people[0].frames_used, 200);
   EXPECT_GT(l.robot_states, 3000);
   EXPECT_LT(l.max_following_error_rad, o.following_tolerance);
