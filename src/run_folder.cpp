@@ -700,6 +700,15 @@ bool isWordColumn(const std::string& column) {
   return false;
 }
 
+void timeSeriesNumbers(const Sample& s, std::vector<double>& out) {
+  for (const SampleColumn& c : kSampleColumns)
+    if (c.number) out.push_back(c.number(s));
+  for (const DofColumns& d : kDofColumns)
+    for (int i = 0; i < (s.*d.values).size(); ++i) out.push_back((s.*d.values)[i]);
+  for (size_t b = 0; b < s.body_visible.size(); ++b)
+    for (const BodyColumn& c : kBodyColumns) out.push_back(c.value(s, b));
+}
+
 std::vector<std::string> pairsColumns() {
   std::vector<std::string> out;
   for (const PairColumn& c : kPairColumns) out.emplace_back(c.name);

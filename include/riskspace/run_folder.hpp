@@ -28,6 +28,8 @@ std::vector<std::string> timeSeriesColumns(const std::vector<std::string>& dof_n
 /// The columns of timeseries.csv that hold words, not numbers: `status` (controlStatusName) and `region`
 /// (regionName).
 bool isWordColumn(const std::string& column);
+/// A sample's numbers in the order of timeSeriesColumns, leaving out the word columns (appended to `out`).
+void timeSeriesNumbers(const Sample& sample, std::vector<double>& out);
 /// pairs.csv's columns, in order: t, pair, r_plus, distance, ax, ay, az, bx, by, bz.
 std::vector<std::string> pairsColumns();
 

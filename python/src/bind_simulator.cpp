@@ -12,18 +12,13 @@
 namespace riskspace::python {
 namespace {
 
-// The time series' leading columns (run_folder.hpp's timeSeriesColumns), one value of a sample each; the word
-// columns status and region are kept apart.
-constexpr const char* kLeading[] = {"t", "status", "region", "m", "in_layer", "r_plus_norm", "min_distance", "min_self_distance",
-                                    "min_joint_margin", "sigma_min", "b_f", "tracking_error", "saturated", "contacts", "stale",
-                                    "tool_x", "tool_y", "tool_z", "ref_x", "ref_y", "ref_z"};
-
 // Collects every sample (at the log rate) and the pairs in memory. No Python calls: runs without the GIL.
 struct Collector : SimulationObserver {
   std::vector<std::string> columns;  // the numeric ones, in the file's order
   std::vector<std::vector<double>> values;
   std::vector<std::string> status, region;
   std::vector<PairSample> pairs;
+  std::vector<double> row;
   std::vector<std::string> pair_names;
   std::string error;
   size_t bodies = 0;
@@ -33,8 +28,6 @@ struct Collector : SimulationObserver {
     std::vector<std::string> names;
     for (const auto& b : config.scene.bodies) names.push_back(b.name);
     const std::vector<std::string> all = timeSeriesColumns(config.model.dofNames(), names);
-    for (size_t i = 0; i < std::size(kLeading); ++i)
-      if (i >= all.size() || all[i] != kLeading[i]) error = "the time series' columns changed: the Python module is out of date";
     for (const auto& c : all)
       if (!isWordColumn(c)) columns.push_back(c);
     values.assign(columns.size(), {});
@@ -45,18 +38,13 @@ struct Collector : SimulationObserver {
   void onSample(const Sample& s) override {
     status.emplace_back(controlStatusName(s.status));
     region.emplace_back(regionName(s.region));
-    const double lead[] = {s.t, double(s.m), double(s.in_layer), s.r_plus_norm, s.min_distance, s.min_self_distance, s.min_joint_margin,
-                           s.sigma_min, s.b_f, s.tracking_error, s.saturated ? 1.0 : 0.0, double(s.contacts), s.stale ? 1.0 : 0.0,
-                           s.tool.x(), s.tool.y(), s.tool.z(), s.tool_ref.x(), s.tool_ref.y(), s.tool_ref.z()};
-    size_t c = 0;
-    for (double v : lead) values[c++].push_back(v);
-    for (const Eigen::VectorXd* v : {&s.q, &s.qd, &s.qdd})
-      for (int i = 0; i < dof; ++i) values[c++].push_back((*v)[i]);
-    for (size_t b = 0; b < bodies; ++b) {
-      values[c++].push_back(s.body_visible[b] ? 1.0 : 0.0);
-      for (int e = 0; e < 2; ++e)
-        for (int k = 0; k < 3; ++k) values[c++].push_back(s.body_points[2 * b + static_cast<size_t>(e)][k]);
+    row.clear();
+    timeSeriesNumbers(s, row);
+    if (row.size() != values.size()) {
+      error = "a sample with " + std::to_string(row.size()) + " numbers for " + std::to_string(values.size()) + " columns";
+      return;
     }
+    for (size_t c = 0; c < row.size(); ++c) values[c].push_back(row[c]);
   }
   void onPairs(const std::vector<PairSample>& p) override { pairs.insert(pairs.end(), p.begin(), p.end()); }
 };

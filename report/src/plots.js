@@ -42,6 +42,8 @@ function specs(data) {
     // ISO/TS 15066 speed and separation monitoring: distance − protective separation (< 0: violated).
     ...(data.series && data.series.ssm_margin ? [{
       name: 'ssm_margin', title: 'SSM margin', unit: 'm', stroke: '#4dd0e1',
+      // Its range spans both signs (about -1 to +1 m): at the default 30 px between ticks only 0 would fit.
+      tickSpace: 20,
       lines: [{ label: 'violation', value: 0, stroke: '#e53935' }],
     }] : []),
   ];
@@ -147,6 +149,7 @@ export class Plots {
           { stroke: AXIS, grid: { stroke: GRID, width: 1 }, ticks: { stroke: GRID, width: 1 } },
           {
             stroke: AXIS, size: Y_AXIS_SIZE, grid: { stroke: GRID, width: 1 }, ticks: { stroke: GRID, width: 1 },
+            ...(spec.tickSpace ? { space: spec.tickSpace } : {}),
             values: log ? logTicks : linearTicks,
           },
         ],
