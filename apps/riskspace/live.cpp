@@ -155,7 +155,6 @@ void addLiveCommand(CLI::App& app) {
     UrRobotOptions uo = parseUrAddress(o->robot);
     uo.command_mode = lo.command_mode;
     uo.state_timeout_s = o->state_timeout;
-    uo.thread_priority = lo.realtime ? std::max(1, lo.priority - 1) : 0;
     UrRobotPort robot(uo);
 
     std::vector<std::unique_ptr<SubscriberSource>> subs;
@@ -163,7 +162,6 @@ void addLiveCommand(CLI::App& app) {
     for (const HumanBodies& h : cfg.humans)
       if (h.live) {
         SkeletonStreamOptions so;
-        so.thread_priority = lo.realtime ? std::max(1, lo.priority - 2) : 0;
         subs.push_back(std::make_unique<SubscriberSource>(h.endpoint, so));
         sources.push_back(subs.back().get());
       }

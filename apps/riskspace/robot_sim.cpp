@@ -26,7 +26,7 @@ struct RobotSimOptions {
   int rtde_port = ur::kRtdePort;
   int script_port = ur::kSecondaryPort;
   double duration = 0.0;
-  int priority = 70;
+  int priority = 0;
   bool quiet = false;
 };
 

@@ -28,7 +28,7 @@ struct StreamCliOptions {
   double duration = std::numeric_limits<double>::infinity();
   double from = 0.0;         ///< [s] start this far into the recording
   double start_delay = 0.5;  ///< [s] before the first frame
-  int priority = 60;         ///< SCHED_FIFO priority of the sending threads when permitted (0: plain)
+  int priority = 0;          ///< SCHED_FIFO priority of the sending threads when permitted (0: plain)
   bool quiet = false;
 };
 

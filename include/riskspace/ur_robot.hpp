@@ -47,8 +47,7 @@ struct UrRobotOptions {
   double servoj_gain = 2000;            ///< 100 .. 2000 (UR's range; the drivers' default)
   double state_timeout_s = 0.05;        ///< no state for this long: Lost (the robot is not following)
   /// SCHED_FIFO priority of the port's two network threads (the state in, the commands out) when the system
-  /// permits it; 0: plain scheduling. `riskspace live` sets it one below its control thread's: a command
-  /// that waits behind other work past the read timeout ends the robot's program.
+  /// permits it; 0: plain scheduling (the default, and what `riskspace live` uses: docs/live.md says why).
   int thread_priority = 0;
 };
 
