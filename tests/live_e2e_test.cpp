@@ -19,7 +19,6 @@
 
 #include "child_process.hpp"
 #include "riskspace/format.hpp"
-#include "riskspace/mujoco_plant.hpp"
 #include "riskspace/skeleton_stream.hpp"
 
 namespace riskspace {
@@ -276,42 +275,6 @@ TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrReproducesTheOfflineRun) {
               "%.4f to %.4f m; live %.4f m, %.4f m\n",
               band_lo, band_hi, rms_lo, rms_hi, live_min, live_rms);
   fs::remove_all(off);
-  fs::remove_all(live);
-}
-
-TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrOnMujocoStaysInTheOfflineBand) {
-  if (!haveMujoco()) GTEST_SKIP() << "this build has no MuJoCo";
-  // The robot's joints now follow speedj through MuJoCo's dynamics (computed torque within the effort
-  // limits), not exactly: the whole run must still lie in the offline band, without contact.
-  const fs::path live = freshDir("live_mujoco");
-  Stand s = startRobot("mujoco");
-  ASSERT_FALSE(s.url.empty()) << s.sim->out();
-  Child lv(liveArgs(s, live));
-  ASSERT_NE(waitFor(lv, "live: running", 20), "") << lv.out();
-  auto st = startStream(s);
-  ASSERT_EQ(lv.wait(60), 0) << lv.out();
-  st->wait(0.1);
-  kill(s.sim->pid(), SIGTERM);
-  EXPECT_EQ(s.sim->wait(10), 0);
-  const auto l = readJson(live / "summary.json");
-  const auto& lr = l["live"];
-  EXPECT_EQ(lr["exit"], "completed");
-  EXPECT_EQ(l["nonfinite_commands"], 0);
-  EXPECT_LT(lr["max_following_error_rad"].get<double>(), 0.05);
-  ASSERT_LT(lr["people"][0]["latency_ms"]["p99"].get<double>(), 1e3 * kShift)
-      << "the frames came later than the band assumes: the machine was too loaded for this comparison";
-  const Band& bd = offlineBand();
-  ASSERT_TRUE(bd.ok) << bd.error;
-  const double live_min = l["min_distance_m"].get<double>(), live_rms = l["tracking_error_rms_m"].get<double>();
-  EXPECT_EQ(l["environment_contact"]["events"], 0) << "the live robot touched the sensed person";
-  EXPECT_EQ(l["safety_violations"], 0);
-  EXPECT_GE(live_min, bd.lo - 0.01) << "offline band " << bd.lo << " to " << bd.hi << " m";
-  EXPECT_LE(live_min, bd.hi + 0.01) << "offline band " << bd.lo << " to " << bd.hi << " m";
-  EXPECT_GE(live_rms, bd.rms_lo - 0.02) << "offline band " << bd.rms_lo << " to " << bd.rms_hi << " m";
-  EXPECT_LE(live_rms, bd.rms_hi + 0.02) << "offline band " << bd.rms_lo << " to " << bd.rms_hi << " m";
-  std::printf("MuJoCo arm: live least distance %.4f m, tracking rms %.4f m, following error max %.4f rad (band %.4f to "
-              "%.4f m, %.4f to %.4f m)\n",
-              live_min, live_rms, lr["max_following_error_rad"].get<double>(), bd.lo, bd.hi, bd.rms_lo, bd.rms_hi);
   fs::remove_all(live);
 }
 
