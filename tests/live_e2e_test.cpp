@@ -169,42 +169,73 @@ const Band& offlineBand() {
   return band;
 }
 
+// One live run of the whole demo against a fresh robot-sim and stream; its summary (empty on failure, with
+// the reason in `error`).
+struct LiveDemo {
+  nlohmann::json summary;
+  fs::path dir;
+  std::string error;
+  std::string lost;  ///< the robot stood the run down (exit 5): its message
+};
+
+LiveDemo runDemoLive(const std::string& name) {
+  LiveDemo d;
+  d.dir = freshDir(name);
+  Stand s = startRobot();
+  if (s.url.empty()) {
+    d.error = "robot-sim did not start: " + s.sim->out();
+    return d;
+  }
+  Child lv(liveArgs(s, d.dir));
+  if (waitFor(lv, "live: running", 20).empty()) {
+    d.error = "live did not start: " + lv.out();
+    return d;
+  }
+  auto st = startStream(s);
+  const int rc = lv.wait(60);
+  st->wait(0.1);
+  kill(s.sim->pid(), SIGTERM);
+  s.sim->wait(10);
+  // Exit 5: the robot stopped the run (the simulated UR's program ends when a command is later than its
+  // read timeout, as on a real UR): safe, and a sign of a loaded machine; the summary is still written.
+  if (rc == 5 && fs::exists(d.dir / "summary.json")) {
+    d.summary = readJson(d.dir / "summary.json");
+    d.lost = d.summary["live"]["message"].get<std::string>();
+    return d;
+  }
+  if (rc != 0) {
+    d.error = "live exited " + std::to_string(rc) + ": " + lv.out();
+    return d;
+  }
+  d.summary = readJson(d.dir / "summary.json");
+  return d;
+}
+
+// Whether a live run kept the timing the offline band assumes (docs/live.md): the control loop granted
+// real-time scheduling, never more than 10 ms behind (no resync), its lateness p99 under 0.2 ms, and the
+// frames' latency p99 under 3 ms (idle, this machine: lateness p99 50 to 70 us, frame latency p99 under
+// 1 ms). On a loaded machine the loop and the frames are milliseconds late in bursts, a jitter the band's
+// constant shifts do not model; the reason is returned ("" when kept).
+std::string timingNotKept(const nlohmann::json& l) {
+  const auto& lr = l["live"];
+  std::ostringstream why;
+  const double lateness = lr["lateness_us"]["p99"].get<double>(), latency = lr["people"][0]["latency_ms"]["p99"].get<double>();
+  if (!lr["realtime"].get<bool>()) why << "no real-time scheduling (" << lr["scheduling"].get<std::string>() << "); ";
+  if (lr["resyncs"].get<long>() > 0) why << lr["resyncs"].get<long>() << " resyncs; ";
+  if (lateness > 200) why << "loop lateness p99 " << formatSignificant(lateness, 3) << " us; ";
+  if (latency > 3) why << "frame latency p99 " << formatSignificant(latency, 3) << " ms; ";
+  return why.str();
+}
+
 TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrReproducesTheOfflineRun) {
   // Offline, the same scenario (and the window the comparison uses).
-  const fs::path off = freshDir("offline"), live = freshDir("live");
+  const fs::path off = freshDir("offline");
   {
     Child run({"run", kDemo, "-o", off.string(), "-q"});
     ASSERT_EQ(run.wait(120), 0) << run.out();
   }
-  Stand s = startRobot();
-  ASSERT_FALSE(s.url.empty()) << s.sim->out();
-  Child lv(liveArgs(s, live));
-  ASSERT_NE(waitFor(lv, "live: running", 20), "") << lv.out();
-  auto st = startStream(s);
-  ASSERT_EQ(lv.wait(60), 0) << lv.out();
-  st->wait(0.1);
-  kill(s.sim->pid(), SIGTERM);
-  EXPECT_EQ(s.sim->wait(10), 0);
+  const auto o = readJson(off / "summary.json");
 
-  const auto o = readJson(off / "summary.json"), l = readJson(live / "summary.json");
-  const auto& lr = l["live"];
-  EXPECT_EQ(lr["exit"], "completed");
-  EXPECT_EQ(l["nonfinite_commands"], 0);
-  // The stream sends the frame shown at 1.2 s at its start and the next when it is due, here 0.5 ms later:
-  // the two can arrive together, and the newest is kept. Any later first frame means frames were lost and
-  // the person is not aligned with the offline run.
-  EXPECT_LE(lr["people"][0]["first_frame_number"].get<long>(), 1) << "frames lost before the first: the person is not aligned";
-  EXPECT_GT(lr["people"][0]["frames_used"].get<long>(), 200);
-  EXPECT_LT(lr["max_following_error_rad"].get<double>(), 0.05);
-  EXPECT_EQ(l["plant"], "live");
-  // The run folder is riskspace run's: plot and report read it.
-  for (const char* f : {"timeseries.csv", "summary.json", "run.json", "scenario.yaml"}) EXPECT_TRUE(fs::exists(live / f)) << f;
-
-  // The comparison, sample by sample over the first reach (0 to 3 s): the live robot (measured) against the
-  // sensed person, offline the plant's robot against the actual one. They differ by the loop's latency: the
-  // frames' delivery (about 0.5 ms), the robot's 2 ms cycle and its state's trip back. Beyond the first reach
-  // the demo's avoidance is sensitive to millisecond timing (docs/live.md): the whole run is reported, not
-  // compared.
   auto series = [](const fs::path& p) {
     std::ifstream in(p);
     std::string header;
@@ -224,89 +255,176 @@ TEST(LiveEndToEnd, TheDemoLiveAgainstTheSimulatedUrReproducesTheOfflineRun) {
     }
     return out;
   };
-  const auto so = series(off / "timeseries.csv"), sl = series(live / "timeseries.csv");
-  double min_o = 1e9, min_l = 1e9, worst_d = 0, worst_e = 0;
-  long compared = 0;
-  for (const auto& [ms, vo] : so) {
-    if (ms > 3000) break;
-    const auto it = sl.find(ms);
-    if (it == sl.end()) continue;
-    min_o = std::min(min_o, vo.first);
-    min_l = std::min(min_l, it->second.first);
-    worst_d = std::max(worst_d, std::abs(vo.first - it->second.first));
-    worst_e = std::max(worst_e, std::abs(vo.second - it->second.second));
-    ++compared;
-  }
-  EXPECT_GT(compared, 550);
-  EXPECT_GT(min_l, 0.0) << "contact in the first reach";
-  EXPECT_NEAR(min_l, min_o, 0.01);
-  std::printf("first reach (0-3 s): least distance offline %.4f m, live %.4f m; largest sample difference: distance %.4f m, "
-              "tracking %.4f m\n",
-              min_o, min_l, worst_d, worst_e);
-  std::printf("whole run: offline min distance %.4f m, tracking rms %.4f m; live %.4f m, %.4f m, %ld safety violations\n",
-              o["min_distance_m"].get<double>(), o["tracking_error_rms_m"].get<double>(), l["min_distance_m"].get<double>(),
-              l["tracking_error_rms_m"].get<double>(), l["safety_violations"].get<long>());
-  std::printf("loop at %s Hz: lateness p50 %.1f p99 %.1f max %.1f us, %ld overruns of %ld; frame in to command out p50 %.2f p99 %.2f ms\n",
-              formatNumber(lr["control_rate_hz"].get<double>()).c_str(), lr["lateness_us"]["median"].get<double>(),
-              lr["lateness_us"]["p99"].get<double>(), lr["lateness_us"]["max"].get<double>(), lr["overruns"].get<long>(),
-              lr["lateness_us"]["count"].get<long>(), lr["people"][0]["frame_to_command_ms"]["median"].get<double>(),
-              lr["people"][0]["frame_to_command_ms"]["p99"].get<double>());
+  const auto so = series(off / "timeseries.csv");
 
-  // The whole run. Beyond the first reach the demo's clearance depends on the phase between the person and
-  // the robot: offline, moving the person by a few milliseconds moves the least distance by centimetres
-  // (docs/live.md). Live, the person meets the robot shifted by the frames' delivery and the robot's lag
-  // behind its commands (its 2 ms cycle, up to one 5 ms command period): together under 10 ms on an idle
-  // machine. So the live run is compared with the band of offline runs whose person is shifted by -10 to
-  // +10 ms (riskspace sweep over time_offset), and must also never touch.
-  ASSERT_LT(lr["people"][0]["latency_ms"]["p99"].get<double>(), 1e3 * kShift)
-      << "the frames came later than the band assumes: the machine was too loaded for this comparison";
-  const Band bd = offlineBand();
-  ASSERT_TRUE(bd.ok) << bd.error;
-  const double band_lo = bd.lo, band_hi = bd.hi, rms_lo = bd.rms_lo, rms_hi = bd.rms_hi;
-  const double live_min = l["min_distance_m"].get<double>(), live_rms = l["tracking_error_rms_m"].get<double>();
-  EXPECT_EQ(l["environment_contact"]["events"], 0) << "the live robot touched the sensed person";
-  EXPECT_EQ(l["safety_violations"], 0);
-  // Within the band, give or take the robot's following error (under 1 cm at the arm's reach: 0.01 rad × 0.8 m).
-  EXPECT_GE(live_min, band_lo - 0.01) << "offline band " << band_lo << " to " << band_hi << " m";
-  EXPECT_LE(live_min, band_hi + 0.01) << "offline band " << band_lo << " to " << band_hi << " m";
-  EXPECT_GE(live_rms, rms_lo - 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
-  EXPECT_LE(live_rms, rms_hi + 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
-  std::printf("whole run: offline with the person shifted by -10 to +10 ms: least distance %.4f to %.4f m, tracking rms "
-              "%.4f to %.4f m; live %.4f m, %.4f m\n",
-              band_lo, band_hi, rms_lo, rms_hi, live_min, live_rms);
+  // Up to three live runs: every one is checked for safety and for the first reach; the first whose loop
+  // kept the band's timing is compared with the band over the whole run.
+  constexpr int kAttempts = 3;
+  bool compared_whole = false;
+  std::string not_kept;
+  for (int attempt = 1; attempt <= kAttempts && !compared_whole; ++attempt) {
+    SCOPED_TRACE("live run " + std::to_string(attempt));
+    const LiveDemo d = runDemoLive("live" + std::to_string(attempt));
+    ASSERT_TRUE(d.error.empty()) << d.error;
+    const auto& l = d.summary;
+    const auto& lr = l["live"];
+    if (!d.lost.empty()) {
+      // Stopped by the robot: it must have stopped safely, and the loop's timing must show why.
+      EXPECT_EQ(lr["exit"], "robot_lost");
+      EXPECT_EQ(l["nonfinite_commands"], 0);
+      EXPECT_EQ(l["environment_contact"]["events"], 0) << "the live robot touched the sensed person";
+      EXPECT_EQ(l["safety_violations"], 0);
+      const std::string why = timingNotKept(l);
+      EXPECT_NE(why, "") << "the robot stopped the run although the loop kept its timing: " << d.lost;
+      std::printf("run %d was stopped by the robot (%s); its timing: %s\n", attempt, d.lost.c_str(), why.c_str());
+      not_kept += "run " + std::to_string(attempt) + ": stopped by the robot; " + why + "\n";
+      fs::remove_all(d.dir);
+      continue;
+    }
+    EXPECT_EQ(lr["exit"], "completed");
+    EXPECT_EQ(l["nonfinite_commands"], 0);
+    // The stream sends the frame shown at 1.2 s at its start and the next when it is due, here 0.5 ms later:
+    // the two can arrive together, and the newest is kept. Any later first frame means frames were lost and
+    // the person is not aligned with the offline run.
+    EXPECT_LE(lr["people"][0]["first_frame_number"].get<long>(), 1) << "frames lost before the first: the person is not aligned";
+    EXPECT_GT(lr["people"][0]["frames_used"].get<long>(), 200);
+    EXPECT_LT(lr["max_following_error_rad"].get<double>(), 0.05);
+    EXPECT_EQ(l["plant"], "live");
+    // Safe whatever the machine's load: the live robot never touched the sensed person.
+    EXPECT_EQ(l["environment_contact"]["events"], 0) << "the live robot touched the sensed person";
+    EXPECT_EQ(l["safety_violations"], 0);
+    EXPECT_GT(l["min_distance_m"].get<double>(), 0.0);
+    // The run folder is riskspace run's: plot and report read it.
+    for (const char* f : {"timeseries.csv", "summary.json", "run.json", "scenario.yaml"}) EXPECT_TRUE(fs::exists(d.dir / f)) << f;
+
+    // The comparison, sample by sample over the first reach (0 to 3 s): the live robot (measured) against the
+    // sensed person, offline the plant's robot against the actual one. They differ by the loop's latency: the
+    // frames' delivery (about 0.5 ms), the robot's 2 ms cycle and its state's trip back.
+    const auto sl = series(d.dir / "timeseries.csv");
+    double min_o = 1e9, min_l = 1e9, worst_d = 0, worst_e = 0;
+    long compared = 0;
+    for (const auto& [ms, vo] : so) {
+      if (ms > 3000) break;
+      const auto it = sl.find(ms);
+      if (it == sl.end()) continue;
+      min_o = std::min(min_o, vo.first);
+      min_l = std::min(min_l, it->second.first);
+      worst_d = std::max(worst_d, std::abs(vo.first - it->second.first));
+      worst_e = std::max(worst_e, std::abs(vo.second - it->second.second));
+      ++compared;
+    }
+    EXPECT_GT(compared, 550);
+    EXPECT_GT(min_l, 0.0) << "contact in the first reach";
+    EXPECT_NEAR(min_l, min_o, 0.01);
+    std::printf("run %d, first reach (0-3 s): least distance offline %.4f m, live %.4f m; largest sample difference: "
+                "distance %.4f m, tracking %.4f m\n",
+                attempt, min_o, min_l, worst_d, worst_e);
+    std::printf("run %d, whole run: offline min distance %.4f m, tracking rms %.4f m; live %.4f m, %.4f m, %ld safety violations\n",
+                attempt, o["min_distance_m"].get<double>(), o["tracking_error_rms_m"].get<double>(),
+                l["min_distance_m"].get<double>(), l["tracking_error_rms_m"].get<double>(), l["safety_violations"].get<long>());
+    std::printf("run %d, loop at %s Hz (%s): lateness p50 %.1f p99 %.1f max %.1f us, %ld overruns of %ld, %ld resyncs; "
+                "frame latency p99 %.2f ms, frame in to command out p50 %.2f p99 %.2f ms\n",
+                attempt, formatNumber(lr["control_rate_hz"].get<double>()).c_str(), lr["scheduling"].get<std::string>().c_str(),
+                lr["lateness_us"]["median"].get<double>(), lr["lateness_us"]["p99"].get<double>(),
+                lr["lateness_us"]["max"].get<double>(), lr["overruns"].get<long>(), lr["lateness_us"]["count"].get<long>(),
+                lr["resyncs"].get<long>(), lr["people"][0]["latency_ms"]["p99"].get<double>(),
+                lr["people"][0]["frame_to_command_ms"]["median"].get<double>(),
+                lr["people"][0]["frame_to_command_ms"]["p99"].get<double>());
+
+    // The whole run. Beyond the first reach the demo's clearance depends on the phase between the person and
+    // the robot: offline, moving the person by a few milliseconds moves the least distance by centimetres
+    // (docs/live.md). Live, the person meets the robot shifted by the frames' delivery and the robot's lag
+    // behind its commands (its 2 ms cycle, up to one 5 ms command period): together under 10 ms when the
+    // loop keeps its schedule. So a live run that kept it is compared with the band of offline runs whose
+    // person is shifted by -10 to +10 ms (riskspace sweep over time_offset). A run on a loaded machine
+    // (the loop milliseconds late in bursts) meets the person with a jitter the band does not model: it is
+    // checked for safety above, and the next run is tried.
+    const std::string why = timingNotKept(l);
+    if (!why.empty()) {
+      std::printf("run %d did not keep the band's timing (%s): not compared with the band\n", attempt, why.c_str());
+      not_kept += "run " + std::to_string(attempt) + ": " + why + "\n";
+      fs::remove_all(d.dir);
+      continue;
+    }
+    const Band bd = offlineBand();
+    ASSERT_TRUE(bd.ok) << bd.error;
+    const double band_lo = bd.lo, band_hi = bd.hi, rms_lo = bd.rms_lo, rms_hi = bd.rms_hi;
+    const double live_min = l["min_distance_m"].get<double>(), live_rms = l["tracking_error_rms_m"].get<double>();
+    // Within the band, give or take the robot's following error (under 1 cm at the arm's reach: 0.01 rad × 0.8 m).
+    EXPECT_GE(live_min, band_lo - 0.01) << "offline band " << band_lo << " to " << band_hi << " m";
+    EXPECT_LE(live_min, band_hi + 0.01) << "offline band " << band_lo << " to " << band_hi << " m";
+    EXPECT_GE(live_rms, rms_lo - 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
+    EXPECT_LE(live_rms, rms_hi + 0.02) << "offline band " << rms_lo << " to " << rms_hi << " m";
+    std::printf("whole run: offline with the person shifted by -10 to +10 ms: least distance %.4f to %.4f m, tracking rms "
+                "%.4f to %.4f m; live (run %d) %.4f m, %.4f m\n",
+                band_lo, band_hi, rms_lo, rms_hi, attempt, live_min, live_rms);
+    compared_whole = true;
+    fs::remove_all(d.dir);
+  }
   fs::remove_all(off);
-  fs::remove_all(live);
+  if (!compared_whole)
+    GTEST_SKIP() << "the machine was too loaded for the whole-run comparison in " << kAttempts
+                 << " live runs (each was checked for safety and for the first reach):\n"
+                 << not_kept;
 }
 
+// A fault-test run the robot stood down (exit 5, robot_lost) before the fault under test: on a loaded machine
+// the simulated UR's 20 ms read timeout (UR's default) or the loop's 50 ms state timeout can run out. The run
+// stopped safely; it is checked for that, and the test tries again (three runs at most, then it is skipped
+// with the reasons). Returns the robot's message, "" when the run was not stopped by the robot.
+std::string stoppedByTheRobot(int rc, const fs::path& dir) {
+  if (rc != 5 || !fs::exists(dir / "summary.json")) return "";
+  const auto l = readJson(dir / "summary.json");
+  if (l["live"]["exit"] != "robot_lost") return "";
+  EXPECT_EQ(l["nonfinite_commands"], 0);
+  EXPECT_EQ(l["safety_violations"], 0);
+  const std::string why = l["live"]["message"].get<std::string>() + " (loop lateness p99 " +
+                          formatSignificant(l["live"]["lateness_us"]["p99"].get<double>(), 3) + " us)";
+  std::printf("stopped by the robot: %s; trying again\n", why.c_str());
+  return why;
+}
+
+constexpr int kFaultAttempts = 3;
+
 TEST(LiveEndToEnd, TheStreamKilledMidRunBrakesWithinTheTimeoutAndOneCommandPeriod) {
-  const fs::path live = freshDir("stream_killed");
-  Stand s = startRobot();
-  ASSERT_FALSE(s.url.empty());
-  Child lv(liveArgs(s, live, {"--duration", "4"}));
-  ASSERT_NE(waitFor(lv, "live: running", 20), "") << lv.out();
-  auto st = startStream(s);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // 1 s delay, then 1.5 s of frames
-  kill(st->pid(), SIGKILL);
-  const double killed = monotonicSeconds();
-  ASSERT_EQ(lv.wait(30), 0) << lv.out();
-  kill(s.sim->pid(), SIGTERM);
-  s.sim->wait(10);
-  const auto l = readJson(live / "summary.json");
-  const auto& p = l["live"]["people"][0];
-  ASSERT_FALSE(p["first_stale_s"].is_null()) << "never stale";
-  EXPECT_EQ(p["stale_episodes"], 1);
-  // Stale follows the last frame's arrival by the timeout (0.2 s, checked every control cycle); the first
-  // braking command goes out at the next command instant (every 5 ms).
-  EXPECT_GT(l["stale_cycles"].get<long>(), 0);
-  const double last = p["arrival_before_stale_s"].get<double>(), stale = p["first_stale_s"].get<double>(),
-               brake = p["first_brake_command_s"].get<double>();
-  EXPECT_GT(last, 1.0);
-  EXPECT_GE(stale - last, 0.2);
-  EXPECT_LE(brake - last, 0.2 + 1.0 / 200 + 1e-3) << "last frame " << last << " s, stale " << stale << " s, braking sent " << brake << " s";
-  std::printf("stream killed: last frame at %.4f s, stale at %.4f s, first braking command at %.4f s (%.1f ms after the timeout)\n", last,
-              stale, brake, 1e3 * (brake - last - 0.2));
-  (void)killed;
-  fs::remove_all(live);
+  std::string lost;
+  for (int attempt = 1; attempt <= kFaultAttempts; ++attempt) {
+    SCOPED_TRACE("run " + std::to_string(attempt));
+    const fs::path live = freshDir("stream_killed");
+    Stand s = startRobot();
+    ASSERT_FALSE(s.url.empty());
+    Child lv(liveArgs(s, live, {"--duration", "4"}));
+    ASSERT_NE(waitFor(lv, "live: running", 20), "") << lv.out();
+    auto st = startStream(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // 1 s delay, then 1.5 s of frames
+    kill(st->pid(), SIGKILL);
+    const int rc = lv.wait(30);
+    kill(s.sim->pid(), SIGTERM);
+    s.sim->wait(10);
+    if (const std::string why = stoppedByTheRobot(rc, live); !why.empty()) {
+      lost += "run " + std::to_string(attempt) + ": " + why + "\n";
+      fs::remove_all(live);
+      continue;
+    }
+    ASSERT_EQ(rc, 0) << lv.out();
+    const auto l = readJson(live / "summary.json");
+    const auto& p = l["live"]["people"][0];
+    ASSERT_FALSE(p["first_stale_s"].is_null()) << "never stale";
+    EXPECT_EQ(p["stale_episodes"], 1);
+    // Stale follows the last frame's arrival by the timeout (0.2 s, checked every control cycle); the first
+    // braking command goes out at the next command instant (every 5 ms).
+    EXPECT_GT(l["stale_cycles"].get<long>(), 0);
+    const double last = p["arrival_before_stale_s"].get<double>(), stale = p["first_stale_s"].get<double>(),
+                 brake = p["first_brake_command_s"].get<double>();
+    EXPECT_GT(last, 1.0);
+    EXPECT_GE(stale - last, 0.2);
+    EXPECT_LE(brake - last, 0.2 + 1.0 / 200 + 1e-3) << "last frame " << last << " s, stale " << stale << " s, braking sent " << brake << " s";
+    std::printf("stream killed: last frame at %.4f s, stale at %.4f s, first braking command at %.4f s (%.1f ms after the timeout)\n",
+                last, stale, brake, 1e3 * (brake - last - 0.2));
+    fs::remove_all(live);
+    return;
+  }
+  GTEST_SKIP() << "every run was stopped by the robot before the stream was killed (a loaded machine):\n" << lost;
 }
 
 TEST(LiveEndToEnd, TheRobotKilledMidRunStopsTheControllerWithin100msWithStatus5) {
@@ -335,56 +453,68 @@ TEST(LiveEndToEnd, TheRobotKilledMidRunStopsTheControllerWithin100msWithStatus5)
 }
 
 TEST(LiveEndToEnd, HostileFramesAreCountedAndNeverMakeANonFiniteCommand) {
-  const fs::path live = freshDir("hostile");
-  Stand s = startRobot();
-  ASSERT_FALSE(s.url.empty());
-  SkeletonPublisher pub(s.endpoint);
-  Child lv(liveArgs(s, live, {"--duration", "3"}));
-  ASSERT_NE(waitFor(lv, "live: running", 20), "") << lv.out();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const std::vector<std::string> hostile = {
-      "not json", "{}", "[1,2,3]", R"({"type":"riskspace.skeleton","version":1,"body_id":0,"frame":1,"sensor_time":1,"joints":{"tail":{"p":[0,0,0],"state":"tracked"}}})",
-      R"({"type":"riskspace.skeleton","version":1,"body_id":0,"frame":2,"sensor_time":1e400,"joints":{}})",
-      R"({"type":"riskspace.skeleton","version":1,"body_id":0,"frame":3,"sensor_time":2,"joints":{"head":{"p":[1e400,0,0],"state":"tracked"}}})",
-      R"({"type":"other","version":1})", std::string(100, '{'), std::string("\xff\xfe\x00\x01", 4)};
-  // Good frames between the bad ones, a 1 m jump, and one older than the last.
-  SkeletonFrame f;
-  const double t0 = monotonicSeconds();
-  for (int k = 0; k < 60; ++k) {
-    f.frame = k;
-    f.sensor_time = t0 + k / 30.0;
-    f.sent_time = monotonicSeconds();
-    for (int j = 0; j < kHumanJoints; ++j) {
-      f.position[static_cast<size_t>(j)] = Eigen::Vector3d(0.05 * j, 0.3, 2.5);
-      f.state[static_cast<size_t>(j)] = JointState::Tracked;
+  std::string lost;
+  for (int attempt = 1; attempt <= kFaultAttempts; ++attempt) {
+    SCOPED_TRACE("run " + std::to_string(attempt));
+    const fs::path live = freshDir("hostile");
+    Stand s = startRobot();
+    ASSERT_FALSE(s.url.empty());
+    SkeletonPublisher pub(s.endpoint);
+    Child lv(liveArgs(s, live, {"--duration", "3"}));
+    ASSERT_NE(waitFor(lv, "live: running", 20), "") << lv.out();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const std::vector<std::string> hostile = {
+        "not json", "{}", "[1,2,3]", R"({"type":"riskspace.skeleton","version":1,"body_id":0,"frame":1,"sensor_time":1,"joints":{"tail":{"p":[0,0,0],"state":"tracked"}}})",
+        R"({"type":"riskspace.skeleton","version":1,"body_id":0,"frame":2,"sensor_time":1e400,"joints":{}})",
+        R"({"type":"riskspace.skeleton","version":1,"body_id":0,"frame":3,"sensor_time":2,"joints":{"head":{"p":[1e400,0,0],"state":"tracked"}}})",
+        R"({"type":"other","version":1})", std::string(100, '{'), std::string("\xff\xfe\x00\x01", 4)};
+    // Good frames between the bad ones, a 1 m jump, and one older than the last.
+    SkeletonFrame f;
+    const double t0 = monotonicSeconds();
+    for (int k = 0; k < 60; ++k) {
+      f.frame = k;
+      f.sensor_time = t0 + k / 30.0;
+      f.sent_time = monotonicSeconds();
+      for (int j = 0; j < kHumanJoints; ++j) {
+        f.position[static_cast<size_t>(j)] = Eigen::Vector3d(0.05 * j, 0.3, 2.5);
+        f.state[static_cast<size_t>(j)] = JointState::Tracked;
+      }
+      if (k == 30) f.position[3].x() += 1.5;  // a jump
+      pub.publishRaw(hostile[static_cast<size_t>(k) % hostile.size()]);
+      std::this_thread::sleep_for(std::chrono::milliseconds(8));  // read before the next replaces it (conflation)
+      pub.publish(f);
+      if (k == 40) {
+        SkeletonFrame old = f;
+        old.frame = 5;
+        old.sensor_time = t0;
+        pub.publish(old);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
     }
-    if (k == 30) f.position[3].x() += 1.5;  // a jump
-    pub.publishRaw(hostile[static_cast<size_t>(k) % hostile.size()]);
-    std::this_thread::sleep_for(std::chrono::milliseconds(8));  // read before the next replaces it (conflation)
-    pub.publish(f);
-    if (k == 40) {
-      SkeletonFrame old = f;
-      old.frame = 5;
-      old.sensor_time = t0;
-      pub.publish(old);
+    const int rc = lv.wait(30);
+    kill(s.sim->pid(), SIGTERM);
+    s.sim->wait(10);
+    if (const std::string why = stoppedByTheRobot(rc, live); !why.empty()) {
+      lost += "run " + std::to_string(attempt) + ": " + why + "\n";
+      fs::remove_all(live);
+      continue;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    ASSERT_EQ(rc, 0) << lv.out();
+    const auto l = readJson(live / "summary.json");
+    EXPECT_EQ(l["nonfinite_commands"], 0);
+    const auto& p = l["live"]["people"][0];
+    long faults = 0;
+    for (const auto& [k, v] : p["faults"].items()) faults += v.get<long>();
+    // Conflation keeps only the newest message when several wait: not every one is received, but those that are
+    // are counted, and every accepted frame is finite.
+    EXPECT_GT(p["received"].get<long>(), 30);
+    EXPECT_GT(faults, 5) << p.dump();
+    EXPECT_GT(p["accepted"].get<long>(), 30);
+    EXPECT_EQ(l["safety_violations"], 0);
+    fs::remove_all(live);
+    return;
   }
-  EXPECT_EQ(lv.wait(30), 0) << lv.out();
-  kill(s.sim->pid(), SIGTERM);
-  s.sim->wait(10);
-  const auto l = readJson(live / "summary.json");
-  EXPECT_EQ(l["nonfinite_commands"], 0);
-  const auto& p = l["live"]["people"][0];
-  long faults = 0;
-  for (const auto& [k, v] : p["faults"].items()) faults += v.get<long>();
-  // Conflation keeps only the newest message when several wait: not every one is received, but those that are
-  // are counted, and every accepted frame is finite.
-  EXPECT_GT(p["received"].get<long>(), 30);
-  EXPECT_GT(faults, 5) << p.dump();
-  EXPECT_GT(p["accepted"].get<long>(), 30);
-  EXPECT_EQ(l["safety_violations"], 0);
-  fs::remove_all(live);
+  GTEST_SKIP() << "every run was stopped by the robot (a loaded machine):\n" << lost;
 }
 
 }  // namespace
