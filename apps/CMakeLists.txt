@@ -46,6 +46,7 @@ add_executable(riskspace_cli
   riskspace/plot.cpp
   riskspace/recording.cpp
   riskspace/report.cpp
+  riskspace/export.cpp
   riskspace/live.cpp
   riskspace/stream.cpp
   riskspace/robot_sim.cpp

@@ -5,6 +5,9 @@
 //   BM_AvoidanceCycle_*  the same through the cycle object (avoidance.hpp: cycle()), which adds the stale
 //                        and non-finite guards, the limits and the telemetry: the ratio of the two is the
 //                        object's cost.
+//   BM_AvoidanceCycle_Ssm_*  the cycle object with the ssm law (speed and separation monitoring: every robot
+//                        body against every person capsule, docs/safety.md) instead of the virtual
+//                        impedance law, on the same scene: the industrial alternative's cost per cycle.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -23,7 +26,7 @@ namespace {
 
 // `moving`: the arm sweeps slowly through 2000 configurations (1 mrad per cycle at most) instead of
 // standing still, so the SVD's warm start has work to do every cycle, as in a control loop.
-void Cycle(benchmark::State& state, const std::string& robot, bool moving, bool object) {
+void Cycle(benchmark::State& state, const std::string& robot, bool moving, bool object, AvoidanceKind law) {
   const Model model = loadBuiltinRobot(robot);
   Scene scene;
   Eigen::Isometry3d person = Eigen::Isometry3d::Identity();
@@ -56,7 +59,7 @@ void Cycle(benchmark::State& state, const std::string& robot, bool moving, bool 
   }
   // The cycle object with the same law, nominal task and target.
   AvoidanceConfig cfg;
-  cfg.law = AvoidanceKind::VirtualImpedance;
+  cfg.law = law;
   cfg.nominal.kind = NominalTaskParams::Kind::CartesianImpedance;
   const AvoidanceController ctrl(model, scene, RiskOptions{}, cfg);
   AvoidanceWorkspace aws(ctrl);
@@ -67,6 +70,7 @@ void Cycle(benchmark::State& state, const std::string& robot, bool moving, bool 
   refs.cartesian = target;
   Latency lat;
   long active = 0, in_layer = 0, sweeps = 0;
+  double speed_scale = 0;
   size_t step = 0;
   for (auto _ : state) {
     const Eigen::VectorXd& qi = path[step];
@@ -79,6 +83,7 @@ void Cycle(benchmark::State& state, const std::string& robot, bool moving, bool 
       active += cmd.telemetry.m;
       sweeps += aws.vic.svd.sweeps();
       in_layer += cmd.telemetry.in_layer;
+      speed_scale += cmd.telemetry.speed_scale;
       benchmark::DoNotOptimize(cmd.qdd.data());
     } else {
       lat.start();
@@ -96,16 +101,21 @@ void Cycle(benchmark::State& state, const std::string& robot, bool moving, bool 
   state.counters["active"] = static_cast<double>(active) / static_cast<double>(state.iterations());
   state.counters["pairs"] = static_cast<double>(vic.space().pairs().size());
   state.counters["sweeps"] = static_cast<double>(sweeps) / static_cast<double>(state.iterations());
+  if (law == AvoidanceKind::Ssm) state.counters["speed_scale"] = speed_scale / static_cast<double>(state.iterations());
 }
 
 const bool registered = [] {
   for (const bool object : {false, true}) {
     const std::string name = object ? "BM_AvoidanceCycle_" : "BM_Cycle_";
-    benchmark::RegisterBenchmark((name + "UR5e_Human").c_str(), Cycle, std::string("ur5e"), false, object);
-    benchmark::RegisterBenchmark((name + "Panda_Human").c_str(), Cycle, std::string("panda"), false, object);
-    benchmark::RegisterBenchmark((name + "UR5e_Human_Moving").c_str(), Cycle, std::string("ur5e"), true, object);
-    benchmark::RegisterBenchmark((name + "Panda_Human_Moving").c_str(), Cycle, std::string("panda"), true, object);
+    const AvoidanceKind vic = AvoidanceKind::VirtualImpedance;
+    benchmark::RegisterBenchmark((name + "UR5e_Human").c_str(), Cycle, std::string("ur5e"), false, object, vic);
+    benchmark::RegisterBenchmark((name + "Panda_Human").c_str(), Cycle, std::string("panda"), false, object, vic);
+    benchmark::RegisterBenchmark((name + "UR5e_Human_Moving").c_str(), Cycle, std::string("ur5e"), true, object, vic);
+    benchmark::RegisterBenchmark((name + "Panda_Human_Moving").c_str(), Cycle, std::string("panda"), true, object, vic);
   }
+  benchmark::RegisterBenchmark("BM_AvoidanceCycle_Ssm_UR5e_Human", Cycle, std::string("ur5e"), false, true, AvoidanceKind::Ssm);
+  benchmark::RegisterBenchmark("BM_AvoidanceCycle_Ssm_UR5e_Human_Moving", Cycle, std::string("ur5e"), true, true, AvoidanceKind::Ssm);
+  benchmark::RegisterBenchmark("BM_AvoidanceCycle_Ssm_Panda_Human", Cycle, std::string("panda"), false, true, AvoidanceKind::Ssm);
   return true;
 }();
 

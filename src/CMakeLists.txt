@@ -64,6 +64,8 @@ set(riskspace_io_sources
   robots.cpp
   scenario.cpp
   run_folder.cpp
+  mcap.cpp
+  run_export.cpp
   human_recording.cpp
   human_recording_common.cpp
   human_recording_kinect.cpp

@@ -538,9 +538,9 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
   const bool cartesian_task = c.nominal.kind == NominalTaskParams::Kind::CartesianImpedance;
   switch (c.law) {
     case AvoidanceKind::Ssm:
-      // The slowed task; a stop (α = 0) is the braking command.
+      // The slowed task; a stop (α = 0) brakes at the limits, as the separation's S_s assumes.
       if (ws.ssm_alpha > 0) out.qdd = ws.qdd_nominal;
-      else brakingCommand(model, c.vic.brake_gain, state.qd, out.qdd);
+      else limitBrakingCommand(model, 1.0 / c.control_rate, state.qd, out.qdd);
       if (status == ControlStatus::Ok && !out.qdd.allFinite()) status = ControlStatus::NonFiniteNominal;
       break;
     case AvoidanceKind::None:

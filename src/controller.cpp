@@ -80,6 +80,28 @@ void brakingCommand(const Model& model, double brake_gain, const Eigen::Ref<cons
   if (scale > 1.0) qdd_out /= scale;  // keeps the direction
 }
 
+void limitBrakingCommand(const Model& model, double dt, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                         Eigen::Ref<Eigen::VectorXd> qdd_out) {
+  if (!qd.allFinite()) {
+    qdd_out.setZero();
+    return;
+  }
+  double t_s = 0.0;
+  bool limited = false;
+  for (int i = 0; i < model.dof(); ++i) {
+    const double lim = model.accelerationLimits()[i];
+    if (std::isfinite(lim) && lim > 0) {
+      limited = true;
+      t_s = std::max(t_s, std::abs(qd[i]) / lim);
+    }
+  }
+  if (!limited) {
+    brakingCommand(model, 1.0 / dt, qd, qdd_out);
+    return;
+  }
+  qdd_out = -qd / std::max(t_s, dt);
+}
+
 ControlStatus evaluate(const VirtualImpedance& vic, VicWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd, const SceneState& scene) {
   const RiskStatus rs = evaluateRisk(vic.space(), ws.risk, q, qd, scene);

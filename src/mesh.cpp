@@ -250,6 +250,39 @@ TriangleMesh loadMesh(const std::string& path, const std::string& field, const M
   return mesh;
 }
 
+namespace {
+
+// One qhull run on a point set ("Qt": triangulated facets), freed with the object.
+class Qhull {
+ public:
+  explicit Qhull(std::span<const Eigen::Vector3d> points) : qh(&qh_qh) {
+    coords_.reserve(3 * points.size());
+    for (const auto& p : points) coords_.insert(coords_.end(), {p.x(), p.y(), p.z()});
+    err_ = std::tmpfile();
+    qh_zero(qh, err_);
+    char options[] = "qhull Qt";
+    ok = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords_.data(), False, options, nullptr, err_) == 0;
+  }
+  ~Qhull() {
+    qh_freeqhull(qh, !qh_ALL);
+    int curlong = 0, totlong = 0;
+    qh_memfreeshort(qh, &curlong, &totlong);
+    if (err_) std::fclose(err_);
+  }
+  Qhull(const Qhull&) = delete;
+  Qhull& operator=(const Qhull&) = delete;
+
+  qhT qh_qh;
+  qhT* qh;  // the name qhull's macros expect
+  bool ok = false;
+
+ private:
+  std::vector<double> coords_;
+  FILE* err_ = nullptr;
+};
+
+}  // namespace
+
 std::vector<Eigen::Vector3d> convexHullVertices(std::span<const Eigen::Vector3d> points, double* volume) {
   if (volume) *volume = 0;
   std::vector<Eigen::Vector3d> all(points.begin(), points.end());
@@ -270,32 +303,44 @@ std::vector<Eigen::Vector3d> convexHullVertices(std::span<const Eigen::Vector3d>
   }
   if (!(extent_min > 1e-9 * std::max(1.0, extent_max))) return all;
 
-  std::vector<double> coords;
-  coords.reserve(3 * points.size());
-  for (const auto& p : points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
-  qhT qh_qh;
-  qhT* qh = &qh_qh;
-  FILE* err = std::tmpfile();
-  qh_zero(qh, err);
-  char options[] = "qhull Qt";
-  const int code = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False, options, nullptr, err);
+  Qhull hull(points);
+  if (!hull.ok) return all;
+  qhT* qh = hull.qh;
   std::vector<Eigen::Vector3d> out;
-  if (code == 0) {
-    vertexT* vertex;
-    FORALLvertices {
-      const int id = qh_pointid(qh, vertex->point);
-      if (id >= 0 && static_cast<std::size_t>(id) < points.size()) out.push_back(points[static_cast<std::size_t>(id)]);
-    }
-    if (volume) {
-      qh_getarea(qh, qh->facet_list);
-      *volume = qh->totvol;
-    }
+  vertexT* vertex;
+  FORALLvertices {
+    const int id = qh_pointid(qh, vertex->point);
+    if (id >= 0 && static_cast<std::size_t>(id) < points.size()) out.push_back(points[static_cast<std::size_t>(id)]);
   }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
-  if (err) std::fclose(err);
-  if (code != 0) return all;
+  if (volume) {
+    qh_getarea(qh, qh->facet_list);
+    *volume = qh->totvol;
+  }
+  return out;
+}
+
+std::vector<std::array<int, 3>> convexHullTriangles(std::span<const Eigen::Vector3d> points) {
+  std::vector<std::array<int, 3>> out;
+  if (points.size() < 4) return out;
+  Qhull hull(points);
+  if (!hull.ok) return out;
+  qhT* qh = hull.qh;
+  facetT* facet;
+  FORALLfacets {
+    std::array<int, 3> tri{};
+    int k = 0;
+    vertexT *vertex, **vertexp;
+    FOREACHvertex_(facet->vertices) {
+      if (k < 3) tri[static_cast<std::size_t>(k)] = qh_pointid(qh, vertex->point);
+      ++k;
+    }
+    if (k != 3 || tri[0] < 0 || tri[1] < 0 || tri[2] < 0) continue;
+    // Counter-clockwise seen from outside: the triangle's normal along the facet's.
+    const Eigen::Vector3d& a = points[static_cast<std::size_t>(tri[0])];
+    const Eigen::Vector3d n = (points[static_cast<std::size_t>(tri[1])] - a).cross(points[static_cast<std::size_t>(tri[2])] - a);
+    if (n.dot(Eigen::Vector3d(facet->normal[0], facet->normal[1], facet->normal[2])) < 0) std::swap(tri[1], tri[2]);
+    out.push_back(tri);
+  }
   return out;
 }
 

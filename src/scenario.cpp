@@ -332,7 +332,7 @@ void controller(const YamlField& f, SimulationConfig& c) {
 // Speed and separation monitoring (ssm.hpp; docs/scenarios.md `ssm`).
 void ssm(const YamlField& f, SimulationConfig& c) {
   f.checkKeys({"reaction_time", "deceleration", "intrusion", "sensor_uncertainty", "robot_uncertainty", "human_speed",
-               "resume_rate"});
+               "resume_rate", "standstill_speed"});
   SsmParams& p = c.ssm;
   if (f.has("reaction_time")) p.reaction_time = nonNegative(f["reaction_time"]);
   if (f.has("deceleration")) {
@@ -349,6 +349,7 @@ void ssm(const YamlField& f, SimulationConfig& c) {
     else p.human_speed = nonNegative(h);
   }
   if (f.has("resume_rate")) p.resume_rate = positive(f["resume_rate"]);
+  if (f.has("standstill_speed")) p.standstill_speed = nonNegative(f["standstill_speed"]);
   if (p.decelerationFromLimits()) {
     bool any = false;
     for (int j = 0; j < c.model.dof(); ++j) any |= std::isfinite(c.model.accelerationLimits()[j]);

@@ -151,6 +151,7 @@ void measureRobot(const SimulationConfig& c, const RiskSpace& space, const Carte
   out.ssm_separation = out.ssm_distance = std::numeric_limits<double>::quiet_NaN();
   forwardKinematics(model, kin_ref, q_robot, qd_robot);
   const double t_s_limits = p.decelerationFromLimits() ? ssmStopTime(p, model, qd_robot, 0.0) : 0.0;
+  out.robot_standstill = qd_robot.allFinite() && (n == 0 || qd_robot.cwiseAbs().maxCoeff() < p.standstill_speed);
   bool stoppable = !p.decelerationFromLimits();  // a stopping time needs a deceleration or some joint's limit
   for (int j = 0; j < n; ++j) stoppable |= std::isfinite(model.accelerationLimits()[j]) && model.accelerationLimits()[j] > 0;
   for (int e = 0; stoppable && e < static_cast<int>(c.scene.bodies.size()); ++e) {
@@ -245,7 +246,9 @@ void SummaryAccumulator::addTick(const RobotMeasurement& m, double t, double tic
     sum_.ssm_least_margin_m = m.ssm_margin;
     sum_.ssm_least_margin_time_s = t;
   }
-  trackSafety(sum_.ssm_violation, ssm_violating_, m.ssm_margin < 0, t, tick, std::max(0.0, -m.ssm_margin));
+  // A person inside the separation of a robot at standstill is allowed (ISO/TS 15066 5.5.4): no violation.
+  const bool ssm_violation = m.ssm_margin < 0 && !m.robot_standstill;
+  trackSafety(sum_.ssm_violation, ssm_violating_, ssm_violation, t, tick, ssm_violation ? -m.ssm_margin : 0.0);
   track_sq_ += m.tracking * m.tracking;
   ++track_n_;
   sum_.tracking_error_max_m = std::max(sum_.tracking_error_max_m, m.tracking);

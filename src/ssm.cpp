@@ -20,6 +20,7 @@ void checkSsmParams(const SsmParams& p, const Model& model, const std::string& s
   if (!std::isnan(p.deceleration) && (!(p.deceleration > 0) || !std::isfinite(p.deceleration)))
     throw InputError(src, 0, "ssm.deceleration", formatNumber(p.deceleration), "must be positive and finite [m/s²], or limits");
   if (!std::isnan(p.human_speed)) nonNegative(p.human_speed, "human_speed", "m/s");
+  nonNegative(p.standstill_speed, "standstill_speed", "rad/s");
   if (!(p.resume_rate > 0) || !std::isfinite(p.resume_rate))
     throw InputError(src, 0, "ssm.resume_rate", formatNumber(p.resume_rate), "must be positive and finite [1/s]");
   if (p.decelerationFromLimits()) {

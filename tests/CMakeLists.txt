@@ -112,6 +112,20 @@ if(TARGET riskspace_cli AND RISKSPACE_HAVE_REPORT_VIEWER)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_report_test.cmake)
   set_tests_properties(report_browser PROPERTIES LABELS browser)
 endif()
+# MCAP export (docs/mcap.md): the writer byte by byte, the export against the run folder, and the file read
+# back by an independent reader (@mcap/core from npm, in report/node_modules).
+if(TARGET riskspace_cli)
+  riskspace_test(mcap_test SOURCES mcap_test.cpp LABELS "mcap;cli" LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(mcap_test PRIVATE RISKSPACE_CLI="$<TARGET_FILE:riskspace_cli>")
+  if(NODE_EXECUTABLE AND EXISTS ${PROJECT_SOURCE_DIR}/report/node_modules/@mcap/core)
+    add_test(NAME mcap_reader
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:riskspace_cli> -DNODE=${NODE_EXECUTABLE} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+              -DWORK_DIR=${PROJECT_BINARY_DIR}/mcap_reader -P ${CMAKE_CURRENT_SOURCE_DIR}/mcap/run_mcap_reader_test.cmake)
+    set_tests_properties(mcap_reader PROPERTIES LABELS "mcap;node")
+  elseif(RISKSPACE_REQUIRE_REPORT_VIEWER)
+    message(FATAL_ERROR "riskspace: the MCAP reader test needs node and report/node_modules/@mcap/core; run scripts/install-deps")
+  endif()
+endif()
 
 # The live runtime's Universal Robots interface (docs/ur.md): byte layouts, the port against the simulated
 # controller on 127.0.0.1, the robot-sim command.
@@ -128,7 +142,7 @@ endif()
 # The Python module (docs/python.md): pytest on tests/python/ with the build's module, one ctest test per file;
 # test_examples runs examples/python/.
 if(RISKSPACE_HAVE_PYTHON)
-  set(python_tests test_law.py test_fd.py test_scenario.py test_errors.py test_examples.py)
+  set(python_tests test_law.py test_fd.py test_scenario.py test_errors.py test_examples.py test_gil_and_export.py)
   set(python_env "PYTHONPATH=${RISKSPACE_PYTHON_MODULE_DIR}" "PYTHONDONTWRITEBYTECODE=1" "MPLBACKEND=Agg"
       "RISKSPACE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   if(TARGET riskspace_cli)

@@ -495,3 +495,30 @@ TEST(MeshErrors, SrdfUnknownLink) {
 
 }  // namespace
 }  // namespace riskspace
+
+namespace riskspace {
+namespace {
+
+TEST(ConvexHullTriangles, ACubeIsTwelveOutwardTrianglesCoveringItsSurface) {
+  std::vector<Eigen::Vector3d> v;
+  for (int i = 0; i < 8; ++i) v.emplace_back(i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0);
+  v.emplace_back(0.1, 0.2, -0.3);  // an inner point: in no triangle
+  const auto tris = convexHullTriangles(v);
+  ASSERT_EQ(tris.size(), 12u);
+  double area = 0;
+  std::vector<int> used(v.size(), 0);
+  for (const auto& t : tris) {
+    const Eigen::Vector3d a = v[t[0]], b = v[t[1]], c = v[t[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    EXPECT_GT(n.dot((a + b + c) / 3.0), 0.0) << "a triangle facing inward";
+    area += 0.5 * n.norm();
+    for (int k : t) ++used[static_cast<size_t>(k)];
+  }
+  EXPECT_NEAR(area, 24.0, 1e-9);
+  for (int i = 0; i < 8; ++i) EXPECT_GT(used[static_cast<size_t>(i)], 0) << "corner " << i;
+  EXPECT_EQ(used[8], 0);
+  EXPECT_TRUE(convexHullTriangles(std::vector<Eigen::Vector3d>(v.begin(), v.begin() + 3)).empty());
+}
+
+}  // namespace
+}  // namespace riskspace

@@ -11,7 +11,9 @@
 #include <sstream>
 
 #include "planar_arm.hpp"
+#include "riskspace/controller.hpp"
 #include "riskspace/errors.hpp"
+#include "riskspace/robots.hpp"
 #include "riskspace/kinematics.hpp"
 #include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
@@ -182,8 +184,16 @@ duration: 3.0
 rates: {control: 2000, command: 200, sensing: 30, log: 200}
 plant: {type: kinematic}
 controller: {type: none}
-nominal: {type: joint_impedance, omega: 4}
 ssm: {reaction_time: 0.1, intrusion: 0.05, human_speed: measured}
+nominal:
+  type: cartesian_impedance
+  k_x: 100
+  b_x: 20
+  orientation: free
+  trajectory:
+    waypoints: [[0.4919, 0.1333, 0.4879], [0.4919, 0.3333, 0.4879], [0.4919, 0.1333, 0.4879]]
+    times: [0.2, 1.2, 2.2]
+    blend: rest_to_rest
 environment:
   - name: ball
     shape: {type: sphere, radius: 0.05}
@@ -212,20 +222,30 @@ TEST(SsmMetric, SummaryAgreesWithTheTimeSeries) {
     return size_t{0};
   };
   const size_t t_col = col("t"), m_col = col("ssm_margin");
-  double least = kInf, least_t = -1, time = 0;
-  long episodes = 0;
+  std::vector<size_t> qd_cols;
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i].rfind("qd_", 0) == 0) qd_cols.push_back(i);
+  ASSERT_EQ(qd_cols.size(), 6u);
+  // A violation: the margin below 0 while some joint moves at 0.01 rad/s or faster (not at standstill).
+  double least = kInf, least_t = -1, time = 0, shortfall = 0;
+  long episodes = 0, standstill_rows = 0;
   bool in = false;
   for (const auto& r : rows) {
     const double m = std::stod(r[m_col]);
+    double speed = 0;
+    for (size_t q : qd_cols) speed = std::max(speed, std::abs(std::stod(r[q])));
     if (m < least) {
       least = m;
       least_t = std::stod(r[t_col]);
     }
-    if (m < 0) {
+    const bool violating = m < 0 && speed >= 0.01;
+    standstill_rows += m < 0 && !violating;
+    if (violating) {
       if (!in) ++episodes;
       time += 1.0 / 200;
+      shortfall = std::max(shortfall, -m);
     }
-    in = m < 0;
+    in = violating;
   }
   std::ifstream sf(dir / "summary.json");
   const nlohmann::json s = nlohmann::json::parse(sf);
@@ -236,8 +256,51 @@ TEST(SsmMetric, SummaryAgreesWithTheTimeSeries) {
   EXPECT_NEAR(ssm.at("least_margin_time_s").get<double>(), least_t, 1e-9);
   EXPECT_EQ(ssm.at("violation").at("events").get<long>(), episodes);
   EXPECT_NEAR(ssm.at("violation").at("time_s").get<double>(), time, 1e-9);
-  EXPECT_NEAR(ssm.at("violation").at("max_shortfall_m").get<double>(), -least, 1e-9);
+  EXPECT_NEAR(ssm.at("violation").at("max_shortfall_m").get<double>(), shortfall, 1e-9);
+  std::printf("margin below 0 in %ld rows at standstill (no violation)\n", standstill_rows);
   fs::remove_all(dir);
+}
+
+TEST(SsmMetric, APersonInsideTheSeparationOfAStoppedRobotIsNoViolation) {
+  // The same ball passing a robot that stands still (no task): its margin goes below 0, but ISO/TS 15066
+  // lets a person approach a robot at standstill.
+  const std::string still = R"(
+name: ssm_still
+robot: ur5e
+initial: {q: home}
+duration: 3.0
+rates: {control: 2000, command: 200, sensing: 30, log: 200}
+plant: {type: kinematic}
+controller: {type: none}
+nominal: {type: joint_impedance, omega: 4}
+ssm: {reaction_time: 0.1, intrusion: 0.05, human_speed: measured}
+environment:
+  - name: ball
+    shape: {type: sphere, radius: 0.05}
+    pose: {xyz: [0.6, 1.2, 0.5]}
+    motion:
+      type: path
+      waypoints: [[0.6, 1.2, 0.5], [0.6, 0.2, 0.5], [0.6, 1.2, 0.5]]
+      times: [0.2, 1.2, 2.2]
+      blend: rest_to_rest
+)";
+  SimulationConfig c = loadScenarioString(still, "ssm_still.yaml", ".");
+  struct Least : SimulationObserver {
+    double least = kInf;
+    double fastest = 0;
+    void onSample(const Sample& x) override {
+      least = std::min(least, x.ssm_margin);
+      fastest = std::max(fastest, x.qd.cwiseAbs().maxCoeff());
+    }
+  } rec;
+  const SimulationSummary sum = simulate(c, &rec);
+  EXPECT_LT(rec.least, 0.0) << "the ball should come inside the separation";
+  EXPECT_LT(rec.fastest, 0.01) << "the robot should stand still";
+  EXPECT_EQ(sum.ssm_violation.events, 0);
+  EXPECT_NEAR(sum.ssm_least_margin_m, rec.least, 1e-9 * (1 + std::abs(rec.least)));
+  // A standstill threshold of 0 counts every row again.
+  c.ssm.standstill_speed = 0.0;
+  EXPECT_GT(simulate(c).ssm_violation.events, 0);
 }
 
 // ---- the ssm law ---------------------------------------------------------------------------------------
@@ -305,6 +368,72 @@ TEST(SsmLaw, StopsBeforeAPersonWalkingInAndResumesAfter) {
   const Sample& last = rec.s.back();
   EXPECT_NEAR(last.tool.y(), -0.4667, 0.01);
   EXPECT_GT(sum.task_delay_s, 0.5);
+}
+
+TEST(SsmLaw, TheStopBrakesAtTheLimitsInTheStoppingTimeTheSeparationAssumes) {
+  // limitBrakingCommand: every joint at a constant deceleration, the most loaded at its limit.
+  const Model ur = loadBuiltinRobot("ur5e");
+  Eigen::VectorXd qd(6), qdd(6);
+  qd << 1.0, -0.5, 0.2, 0.0, 0.8, -1.2;
+  limitBrakingCommand(ur, 1e-3, qd, qdd);
+  double t_s = 0, worst = 0;
+  for (int j = 0; j < 6; ++j) t_s = std::max(t_s, std::abs(qd[j]) / ur.accelerationLimits()[j]);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(qdd[j], -qd[j] / t_s, 1e-12);
+    worst = std::max(worst, std::abs(qdd[j]) / ur.accelerationLimits()[j]);
+  }
+  EXPECT_NEAR(worst, 1.0, 1e-12) << "the most loaded joint brakes at its limit";
+  Eigen::VectorXd slow = 1e-6 * qd;
+  limitBrakingCommand(ur, 1e-3, slow, qdd);
+  EXPECT_LT((slow + 1e-3 * qdd).cwiseAbs().maxCoeff(), 1e-15) << "the last step lands at rest, not beyond";
+
+  // In a run: from the cycle the law stops (α = 0) with the robot moving, it is at rest within the T_s
+  // computed then (ssmStopTime), plus the jerk limit's ramp and a log period.
+  // A person appears at 1.2 s on the tool's line, 0.28 m ahead of it, while the tool runs at 0.9 rad/s.
+  const std::string yaml = R"(
+name: ssm_sudden
+robot: ur5e
+initial: {q: home}
+duration: 3.0
+rates: {control: 2000, command: 200, sensing: 30, log: 200}
+plant: {type: kinematic}
+risk: {self_collision: false, joint_limits: false}
+controller: {type: ssm}
+ssm: {reaction_time: 0.1, intrusion: 0.05, human_speed: 1.6}
+nominal:
+  type: cartesian_impedance
+  k_x: 100
+  b_x: 20
+  orientation: free
+  trajectory:
+    waypoints: [[0.4919, 0.1333, 0.4879], [0.4919, -0.4667, 0.4879]]
+    times: [0.2, 2.2]
+    blend: rest_to_rest
+environment:
+  - name: person
+    shape: {type: sphere, radius: 0.1}
+    pose: {xyz: [0.4919, -0.45, 0.4879]}
+    appear_at: 1.2
+    motion:
+      type: path
+      waypoints: [[0.4919, -0.45, 0.4879], [0.4919, -0.5, 0.4879]]
+      times: [1.2, 3.0]
+)";
+  SimulationConfig c = loadScenarioString(yaml, "ssm_sudden.yaml", ".");
+  Samples rec;
+  simulate(c, &rec);
+  double stop_at = -1, predicted = 0, rest_at = -1;
+  for (const Sample& x : rec.s) {
+    if (stop_at < 0 && x.speed_scale == 0.0 && x.qd.cwiseAbs().maxCoeff() > 0.05) {
+      stop_at = x.t;
+      predicted = ssmStopTime(c.ssm, c.model, x.qd, 0.0);
+    }
+    if (stop_at >= 0 && rest_at < 0 && x.qd.cwiseAbs().maxCoeff() < 1e-3) rest_at = x.t;
+  }
+  ASSERT_GE(stop_at, 0) << "the law never stopped a moving robot";
+  ASSERT_GE(rest_at, 0) << "never at rest after the stop";
+  std::printf("stopped at %.3f s moving; at rest %.3f s later; T_s then %.3f s\n", stop_at, rest_at - stop_at, predicted);
+  EXPECT_LE(rest_at - stop_at, predicted + 0.02 + 1.0 / 200);
 }
 
 TEST(SsmLaw, BadParametersAreInputErrors) {

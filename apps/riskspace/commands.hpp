@@ -54,6 +54,7 @@ void addPlotCommand(CLI::App& app);
 /// `riskspace recording FILE [--format F] [--rate HZ] [--scale M] [-o OUT.csv] [--json]`
 void addRecordingCommand(CLI::App& app);
 /// `riskspace report DIR [-o OUT.html]`
+void addExportCommand(CLI::App& app);
 void addReportCommand(CLI::App& app);
 /// `riskspace stream RECORDING --to tcp://HOST:PORT [--speed S] [--loop] [--duration S] ...`
 void addStreamCommand(CLI::App& app);

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   riskspace::cli::addPlotCommand(app);
   riskspace::cli::addRecordingCommand(app);
   riskspace::cli::addReportCommand(app);
+  riskspace::cli::addExportCommand(app);
   riskspace::cli::addLiveCommand(app);
   riskspace::cli::addStreamCommand(app);
   riskspace::cli::addRobotSimCommand(app);

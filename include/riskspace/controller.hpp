@@ -149,6 +149,14 @@ ControlStatus step(const VirtualImpedance& vic, VicWorkspace& ws, const Eigen::R
 void brakingCommand(const Model& model, double brake_gain, const Eigen::Ref<const Eigen::VectorXd>& qd,
                     Eigen::Ref<Eigen::VectorXd> qdd_out);
 
+/// The stop at the limits (the ssm law's, docs/safety.md): q̈ = −q̇ / max(T_s, dt) with T_s = max_j |q̇_j| / q̈_max,j,
+/// so every joint decelerates at a constant rate, the most loaded one at its limit, and all reach rest
+/// together after T_s, the stopping time ISO/TS 15066's S_s assumes (ssmStopTime). Joints without a limit
+/// follow the others' T_s; with no limit at all it is brakingCommand(model, 1/dt, ...). Zero when q̇ is not
+/// finite. Allocation-free.
+void limitBrakingCommand(const Model& model, double dt, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                         Eigen::Ref<Eigen::VectorXd> qdd_out);
+
 /// Computed torque (Eq. 13, corrected): τ = M (q̈_d + G (q̇_d − q̇)) + F, with G a scalar gain [1/s].
 void computedTorque(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::VectorXd>& F,
                     const Eigen::Ref<const Eigen::VectorXd>& qdd_d, const Eigen::Ref<const Eigen::VectorXd>& qd_d,

@@ -45,6 +45,10 @@ struct MeshFit {
 /// of that hull into `volume` when given (0 for flat sets).
 std::vector<Eigen::Vector3d> convexHullVertices(std::span<const Eigen::Vector3d> points, double* volume = nullptr);
 
+/// The convex hull of `points` as triangles (indices into `points`, counter-clockwise seen from outside):
+/// for drawing a convex body. Empty for fewer than 4 points or a flat set.
+std::vector<std::array<int, 3>> convexHullTriangles(std::span<const Eigen::Vector3d> points);
+
 /// A capsule that contains every point, of small volume (the method: docs/robots.md).
 Capsule fitCapsule(std::span<const Eigen::Vector3d> points);
 

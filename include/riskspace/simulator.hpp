@@ -271,6 +271,8 @@ struct RobotMeasurement {
   /// pair's ssm_separation and distance (NaN when none).
   double ssm_margin = std::numeric_limits<double>::infinity();
   double ssm_separation = std::numeric_limits<double>::quiet_NaN(), ssm_distance = std::numeric_limits<double>::quiet_NaN();
+  /// SSM: every joint slower than ssm.standstill_speed (a margin below 0 is then no violation).
+  bool robot_standstill = false;
   Eigen::Vector3d tool = Eigen::Vector3d::Zero(), tool_ref = Eigen::Vector3d::Zero();
 };
 /// Every robot body against every visible environment body (exact distances), the self pairs, the joint

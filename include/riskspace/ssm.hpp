@@ -39,6 +39,10 @@ struct SsmParams {
   double human_speed = std::numeric_limits<double>::quiet_NaN();
   /// The ssm law: how fast its speed override may grow back [1/s] (1/resume_rate: from stop to full speed)
   double resume_rate = 2.0;
+  /// [rad/s] A robot whose joints all move slower than this is at standstill: ISO/TS 15066 lets a person
+  /// come into the protective separation distance of a stopped robot (the robot stops, the person may
+  /// approach it), so a margin below 0 counts as a violation only while some joint moves at least this fast.
+  double standstill_speed = 0.01;
   /// The people: scene body indices the separation is measured to. Empty: every moving body.
   std::vector<int> bodies;
 

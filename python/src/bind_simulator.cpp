@@ -4,6 +4,7 @@
 
 #include "common.hpp"
 #include "riskspace/human.hpp"
+#include "riskspace/run_export.hpp"
 #include "riskspace/run_folder.hpp"
 #include "riskspace/scenario.hpp"
 #include "riskspace/simulator.hpp"
@@ -309,6 +310,27 @@ void bindSimulator(py::module_& m) {
   }, py::arg("dir"),
         "A run folder of `riskspace run` read back: {'summary': dict, 'series': dict of columns, 'run': dict (run.json), "
         "'pairs': dict or None, 'scenario_yaml': str, 'dir': str}. InputError for a missing or damaged file.");
+
+  m.def("export_mcap", [](const std::string& dir, const std::string& file, double scene_rate) {
+    McapExportResult r;
+    McapExportOptions o;
+    o.scene_rate_hz = scene_rate;
+    {
+      py::gil_scoped_release release;
+      r = exportRunToMcap(dir, file, o);
+    }
+    py::dict out;
+    out["rows"] = r.rows, out["scene_rows"] = r.scene_rows, out["messages"] = r.messages, out["chunks"] = r.chunks, out["bytes"] = r.bytes;
+    py::dict topics;
+    for (const auto& [topic, n] : r.per_topic) topics[py::str(topic)] = py::dict(py::arg("schema") = r.schema_of.at(topic), py::arg("messages") = n);
+    out["topics"] = topics;
+    return out;
+  }, py::arg("dir"), py::arg("file"), py::arg("scene_rate") = McapExportOptions{}.scene_rate_hz,
+        "Writes the run folder `dir` as the MCAP file `file` (docs/mcap.md; what `riskspace export DIR --mcap FILE "
+        "--scene-rate HZ` writes; the GIL is released meanwhile). scene_rate [Hz]: the bodies, frames and witness "
+        "lines at most this often (0: every row); the series have every row. Returns {'rows', 'scene_rows', "
+        "'messages', 'chunks', 'bytes', 'topics': {topic: {'schema', 'messages'}}}. InputError for a damaged run "
+        "folder, a negative scene rate or a file that cannot be written.");
 }
 
 }  // namespace riskspace::python
