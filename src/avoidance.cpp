@@ -532,8 +532,10 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
       break;
   }
 
-  // 3. The law. The baselines' task term acts on the tool point: towards the Cartesian target, or nowhere
-  // (zero error) when the nominal task is not Cartesian.
+  // 3. The law. The transpose Jacobian's task term is the nominal's: Eq. 34's on the tool point for a
+  // Cartesian task, the nominal q̈_o for a joint impedance, tool damping alone without a nominal task. The
+  // velocity level's is on the tool point: towards the Cartesian target, or nowhere (zero error) when the
+  // nominal task is not Cartesian.
   out.kind = CommandKind::Acceleration;
   const bool cartesian_task = c.nominal.kind == NominalTaskParams::Kind::CartesianImpedance;
   switch (c.law) {
@@ -551,6 +553,13 @@ ControlStatus cycle(const AvoidanceController& ctrl, AvoidanceWorkspace& ws, con
       status = command(ctrl.virtualImpedance(), ws.vic, state.qd, ws.qdd_nominal, out.qdd);
       break;
     case AvoidanceKind::TransposeJacobian: {
+      // The Cartesian task as Eq. 34 has it; any other nominal task (a joint impedance) as its q̈_o, so that
+      // the nominal is the same for every law.
+      if (!cartesian_task && c.nominal.kind != NominalTaskParams::Kind::None) {
+        if (status == ControlStatus::Ok && !ws.qdd_nominal.allFinite()) status = ControlStatus::NonFiniteNominal;
+        commandJointTask(ctrl.transposeJacobian(), ws.tj, risk, ws.qdd_nominal, out.qdd);
+        break;
+      }
       const Eigen::Vector3d x = task.toolPosition(risk.kinematics);
       const Eigen::Vector3d x_ref = cartesian_task ? refs.cartesian.position : x;
       pointJacobian(model, risk.kinematics, task.link(), x, ws.Jx);

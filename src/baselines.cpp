@@ -50,10 +50,17 @@ void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, co
              const Eigen::Ref<const Eigen::Matrix3Xd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
              Eigen::Ref<Eigen::VectorXd> qdd_out) noexcept {
   const TransposeJacobianParams& p = law.params();
-  const int m = risk.m;
   // Task term J_xᵀ(−K_x x̃ − B_x ẋ̃).
   const Eigen::Vector3d f = -p.k_x * x_err - p.b_x * xd_err;
   ws.task.noalias() = Jx.transpose() * f;
+  commandJointTask(law, ws, risk, ws.task, qdd_out);
+}
+
+void commandJointTask(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, const RiskWorkspace& risk,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd_task, Eigen::Ref<Eigen::VectorXd> qdd_out) noexcept {
+  const TransposeJacobianParams& p = law.params();
+  const int m = risk.m;
+  if (qdd_task.data() != ws.task.data()) ws.task = qdd_task;
   ws.svd.compute(risk.J, m);
   if (m == 0) {
     ws.avoidance.setZero();
@@ -133,7 +140,10 @@ void command(const VelocityLevelLaw& law, VelocityLevelWorkspace& ws, const Risk
   const Eigen::Vector3d minus_n = -g.normal;
   ws.jd.noalias() = ws.jac.transpose() * minus_n;  // (a negated product would be evaluated into a heap temporary)
   const double jj = ws.jd.squaredNorm();
-  ws.lambda = dmin >= p.d_m ? std::pow(p.d_m / dmin, p.n) : 1.0;
+  // Active inside the pair's buffer d_C only, as the paper has it (λ at d_C is its activation): beyond it the
+  // task alone (λ then jumps from (d_m / d_C)ⁿ to 0, the paper's switch).
+  const double d_c = space.pairs()[static_cast<size_t>(best)].buffer;
+  ws.lambda = dmin > d_c ? 0.0 : (dmin >= p.d_m ? std::pow(p.d_m / dmin, p.n) : 1.0);
   if (jj <= 0) {
     qd_out = ws.task;
     return;

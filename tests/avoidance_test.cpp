@@ -231,11 +231,12 @@ TEST(Avoidance, BadValuesGiveAStatusAndTheBrakingCommand) {
     // A NaN reference: the nominal is not finite.
     refs.q[1] = nan;
     const ControlStatus bad = cycle(ctrl, ws, state, st, refs, cmd);
-    if (law == AvoidanceKind::VirtualImpedance || law == AvoidanceKind::None) {
+    if (law == AvoidanceKind::VirtualImpedance || law == AvoidanceKind::None || law == AvoidanceKind::TransposeJacobian) {
+      // (the transpose Jacobian runs the joint impedance nominal as its task term)
       EXPECT_EQ(bad, ControlStatus::NonFiniteNominal) << name;
       EXPECT_LT((cmd.qdd + 10.0 * state.qd).norm(), 1e-12) << name;
     } else {
-      EXPECT_EQ(bad, ControlStatus::Ok) << name;  // the baselines' task term is Cartesian: the joint reference is unused
+      EXPECT_EQ(bad, ControlStatus::Ok) << name;  // the velocity level's task term is Cartesian: the joint reference is unused
     }
     EXPECT_TRUE(cmd.qdd.allFinite()) << name;
     refs.q.setZero();

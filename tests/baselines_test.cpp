@@ -40,7 +40,7 @@ TEST(Baselines, MatchDenseEvaluationsOfEq34AndEq35) {
   std::mt19937_64 rng(test::seed());
   Eigen::Matrix3Xd Jx(3, 6), ja(3, 6);
   double err_tj = 0, err_vl = 0;
-  int checked = 0;
+  int checked = 0, inside = 0;
   for (int s = 0; s < 100; ++s) {
     const VectorXd q = test::randomConfiguration(m, rng), qd = test::randomVelocity(m, rng) * 0.3;
     evaluateRisk(space, ws, q, qd, st);
@@ -65,7 +65,7 @@ TEST(Baselines, MatchDenseEvaluationsOfEq34AndEq35) {
     // Eq. 35-36: the closest robot-environment pair, found here by brute force.
     VectorXd vl(6);
     command(vl_law, vl_ws, ws, Jx, xe, vl);
-    double dmin = 1e300;
+    double dmin = 1e300, d_c = 0;
     DistanceResult g;
     int body = -1;
     for (const RiskPair& p : space.pairs()) {
@@ -75,19 +75,25 @@ TEST(Baselines, MatchDenseEvaluationsOfEq34AndEq35) {
         dmin = r.distance;
         g = r;
         body = p.body_a;
+        d_c = p.buffer;
       }
     }
     EXPECT_NEAR(vl_ws.closest, dmin, 1e-12);
     pointJacobian(m, ws.kinematics, space.robotBodies()[static_cast<size_t>(body)].link, g.core_a, ja);
     const MatrixXd Jd = -(g.normal.transpose() * ja);  // ∂d/∂q: the environment side does not move
-    const double lambda = dmin >= vp.d_m ? std::pow(vp.d_m / dmin, vp.n) : 1.0;
+    // Active within the closest pair's buffer d_C only (the paper's activation distance).
+    const double lambda = dmin > d_c ? 0.0 : (dmin >= vp.d_m ? std::pow(vp.d_m / dmin, vp.n) : 1.0);
+    inside += dmin <= d_c;
     const VectorXd vdense = lambda * pinv(Jd) * VectorXd::Constant(1, vp.v0) +
                             (MatrixXd::Identity(6, 6) - lambda * pinv(Jd) * Jd) * pinv(Jx) * (-vp.k_x * xe);
     err_vl = std::max(err_vl, (vl - vdense).cwiseAbs().maxCoeff() / (1 + vdense.norm()));
     EXPECT_NEAR(vl_ws.lambda, lambda, 1e-12);
     ++checked;
   }
-  std::printf("[ baseline ] %d states: TJ vs dense Eq. 34 %.2e, VL vs dense Eq. 35 %.2e (relative)\n", checked, err_tj, err_vl);
+  std::printf("[ baseline ] %d states (%d with VL active, inside d_C): TJ vs dense Eq. 34 %.2e, VL vs dense Eq. 35 %.2e (relative)\n",
+              checked, inside, err_tj, err_vl);
+  EXPECT_GT(inside, checked / 10) << "too few states with the velocity level active to test it";
+  EXPECT_LT(inside, checked) << "no state beyond d_C: its cut-off is untested";
   EXPECT_LT(err_tj, 1e-9);
   EXPECT_LT(err_vl, 1e-9);
 }

@@ -45,10 +45,16 @@ struct TransposeJacobianWorkspace {
 void command(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, const RiskWorkspace& risk,
              const Eigen::Ref<const Eigen::Matrix3Xd>& Jx, const Eigen::Vector3d& x_err, const Eigen::Vector3d& xd_err,
              Eigen::Ref<Eigen::VectorXd> qdd_out) noexcept;
+/// Eq. 34 with a task given as a joint acceleration (a nominal task that is not Cartesian, e.g. the joint
+/// impedance of the paper's Simulation 1): (I − J⁺J) q̈_task + Jᵀ(−k_r r_+ − b_r ṙ_+), the task term
+/// projected as the Cartesian one is, so that every law runs the same nominal task (docs/math.md §7).
+void commandJointTask(const TransposeJacobianLaw& law, TransposeJacobianWorkspace& ws, const RiskWorkspace& risk,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd_task, Eigen::Ref<Eigen::VectorXd> qdd_out) noexcept;
 
 /// Velocity level, Petrič & Žlajpah (Eq. 35, 36), a joint velocity command:
 ///   q̇ = λ J† v_0 + (I − λ J† J) J_x† (−K_x (x − x_r)),   λ = (d_m / d)ⁿ if d >= d_m, else 1
-/// with d the closest robot-environment distance and J its 1 x n Jacobian.
+/// with d the closest robot-environment distance and J its 1 x n Jacobian; λ = 0 beyond that pair's buffer
+/// d_C (the paper's activation distance).
 struct VelocityLevelParams {
   double v0 = 1.0;     ///< nominal avoidance speed [m/s]
   double d_m = 0.15;   ///< [m]

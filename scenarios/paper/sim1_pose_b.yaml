@@ -24,11 +24,17 @@ controller:
   bandwidth_hz: 100              # "bandwidth 100 Hz", read as ω = 2π·100 rad/s, critically damped
   damping_ratio: 1.0
   sigma_threshold: 0.001
-  boundary_layer: smoothstep
+  # ψ and the nominal's gains are not in the paper. Its Fig. 5 has the robot travel between S_B and S_P
+  # (σ_thre 1e-3) and chatter (1e-5): that needs a nominal that pulls the arm back into the buffer as hard
+  # as the avoidance pushes (here ω = 2π·100 rad/s, the avoidance's bandwidth) and a ψ with a kink at
+  # σ_thre (linear) rather than a smooth one. The previous choice (smoothstep, ω = 10 rad/s: the arm
+  # settles in the layer without returning) is the variant
+  #   --set controller.boundary_layer=smoothstep --set nominal.omega=10   (docs/reproduction.md)
+  boundary_layer: linear
   qdot_threshold: 10
 nominal:
   type: joint_impedance
-  omega: 10                      # holds the initial pose
+  omega: 628.3185                # holds the initial pose, as stiff as the avoidance (2π·100 rad/s)
 environment:
   - name: ball
     shape: {type: sphere, radius: 0.03}

@@ -13,7 +13,10 @@ robot:
   acceleration_limits: {shoulder_pan_joint: .inf, shoulder_lift_joint: .inf, elbow_joint: .inf, wrist_1_joint: .inf,
                         wrist_2_joint: .inf, wrist_3_joint: .inf}
 initial: {q: home}
-duration: 1.5
+# 2.5 s: the robot leaves the buffer within 14 ms and the slow Cartesian nominal brings it back into the
+# buffer at 1.44 s, where it settles in S_B (the paper's sequence, S_P -> S_BO, converging); a 1.5 s run
+# ended inside that return.
+duration: 2.5
 rates: {control: 20000, command: 200, sensing: 30, log: 1000}
 plant: {type: kinematic}
 risk: {cartesian_buffer: 0.1, shaping: paper_cubic, self_collision: false, joint_limits: false}
