@@ -139,31 +139,44 @@ TEST(Paper, Claim2_BoundaryLayerThickness) {
 }
 
 // Claim 3, singularity: starting near a singular J_r, or near r_+ = 0, the risk's growth stays negligible
-// (at most 1e-3 above its initial value, against r_+ values of 0.04 and 3e-6) and the system settles, in
+// (at most 1e-3 above its initial value, against r_+ values of 0.05 and 3e-6) and the system settles, in
 // finite time, in the boundary layer or outside the risk space (the paper's theorem: S_BO or S_O; the
-// summary of the claim says S_BO): one region over the whole last second.
+// summary of the claim says S_BO): one region, not S_P, over the whole last second. Simulation 2a also
+// has the paper's sequence (Fig. 6a), each stage checked: it starts in S_B (σ_min below σ_thre) with a
+// large risk (‖r₊‖ > 0.01), passes into S_P (the arm leaves the singular pose), and after that reaches S_B
+// with ‖r₊‖ below 1 % of its start.
 TEST(Paper, Claim3_SingularStartsSettleInTheBoundaryLayer) {
   std::string unsettled;
   for (const char* name : {"sim2_singular.yaml", "sim2_edge.yaml"}) {
-    const Collector c = run(name);
+    const Collector c = run(name, {{"rates.log", "20000"}});
     const double r0 = c.samples.front().r_plus_norm;
     double rmax = 0;
     bool settled = true;
     const Region final_region = c.samples.back().region;
+    double entered_p = -1, small_in_b = -1;
     for (const Sample& s : c.samples) {
       rmax = std::max(rmax, s.r_plus_norm);
       if (s.t >= c.summary.duration_s - 1.0 && s.region != final_region) settled = false;
+      if (entered_p < 0 && s.region == Region::Protected) entered_p = s.t;
+      if (entered_p >= 0 && small_in_b < 0 && s.region == Region::Boundary && s.r_plus_norm < 0.01 * r0) small_in_b = s.t;
     }
-    std::printf("[ paper    ] claim 3: %-18s r_+(0) %.3g, max r_+ %.3g (growth %.2g), settled: %s in %s, max |q̈| %.3g rad/s²\n", name, r0,
-                rmax, rmax - r0, settled ? "yes" : "no", regionName(final_region), c.summary.max_joint_acc_rad_s2);
+    std::printf("[ paper    ] claim 3: %-18s starts in %s (σ_min %.2g), r_+(0) %.3g, max r_+ %.3g (growth %.2g); in S_P from "
+                "%.4f s, in S_B with r_+ < 1%% of r_+(0) from %.4f s; settled: %s in %s, %ld saturated cycles, max |q̈| %.3g rad/s²\n",
+                name, regionName(c.samples.front().region), c.samples.front().sigma_min, r0, rmax, rmax - r0, entered_p, small_in_b,
+                settled ? "yes" : "no", regionName(final_region), c.summary.saturated_cycles, c.summary.max_joint_acc_rad_s2);
     EXPECT_NE(final_region, Region::Protected) << name;
     EXPECT_LT(rmax - r0, 1e-3) << name;
     EXPECT_EQ(c.summary.nonfinite_commands, 0) << name;
+    if (std::string(name) == "sim2_singular.yaml") {
+      EXPECT_EQ(c.samples.front().region, Region::Boundary) << "Simulation 2a should start in the boundary layer";
+      EXPECT_GT(r0, 0.01) << "with a large risk";
+      EXPECT_GE(entered_p, 0.0) << "it never passes into S_P";
+      EXPECT_GE(small_in_b, 0.0) << "it never reaches S_B with a small risk after S_P";
+    }
     if (!settled) unsettled += std::string(unsettled.empty() ? "" : ", ") + name;
   }
   if (!unsettled.empty())
-    GTEST_SKIP() << "does not settle in one region over the last second: " << unsettled
-                 << " (the pair keeps crossing its buffer's edge); see docs/reproduction.md";
+    GTEST_SKIP() << "does not settle in one region over the last second: " << unsettled << "; see docs/reproduction.md";
 }
 
 // Claim 4, against TJ and VL: while the tool passes the ball (t >= 0.5 s, after the common start), VIC keeps a
@@ -189,7 +202,7 @@ TEST(Paper, Claim4_VirtualImpedanceAgainstTheBaselines) {
   const Result vic = measure(run("sim3.yaml")), tj = measure(run("sim3.yaml", {{"controller.type", "transpose_jacobian"}})),
                vl = measure(run("sim3.yaml", {{"controller.type", "velocity_level"}}));
   for (const auto& [name, r] : {std::pair{"VIC", vic}, std::pair{"TJ", tj}, std::pair{"VL", vl}})
-    std::printf("[ paper    ] claim 4: %-3s min distance %.4f m, peak r_+ %.4f, tracking rms %.4f m\n", name, r.dmin, r.rmax, r.track_rms);
+    std::printf("[ paper    ] claim 4: %-3s min distance %.4f m, peak r_+ %.3g, tracking rms %.4f m\n", name, r.dmin, r.rmax, r.track_rms);
   EXPECT_GT(vic.dmin, tj.dmin);
   EXPECT_LT(vic.rmax, tj.rmax);
   EXPECT_LT(vic.track_rms, tj.track_rms);

@@ -1,6 +1,11 @@
-# Simulation 2a of the paper (Section 4.1, Fig. 6a): the avoidance starts with J_r nearly singular. A ball
-# sits just above the shoulder, almost on the base joint's axis: the shoulder's closest point can only move
-# sideways to it, so its risk Jacobian is nearly zero. A Cartesian impedance holds the tool where it is.
+# Simulation 2a of the paper (Section 4.1, Fig. 6a): the avoidance starts with J_r nearly singular and J_φ
+# well conditioned, the obstacle near the end effector. The UR5e stands upright and stretched (elbow at 0):
+# no joint can move the top of its wrist vertically, and a ball sits 5 cm above that top, 2 mm off the
+# vertical, so the risk Jacobian is nearly singular (σ_min 7·10⁻⁴ < σ_thre) while ‖r₊‖ is large (0.053). A
+# Cartesian impedance holds the tool where it is (toward the ball). The paper's sequence: it starts in S_B,
+# the risk hardly grows, it passes into S_P as the arm leaves the singular pose, is pushed toward small
+# ‖r₊‖ and converges in the boundary layer. The earlier scene (a ball on the base axis above the
+# shoulder, a trap) is sim2_singular_base_axis.yaml.
 # The NTU arm's parameters are not published: the UR5e (also 6 dof) stands in for it.
 name: sim2_singular
 description: Simulation 2a, nearly singular J_r at the start
@@ -13,8 +18,8 @@ robot:
   model: ur5e
   acceleration_limits: {shoulder_pan_joint: .inf, shoulder_lift_joint: .inf, elbow_joint: .inf, wrist_1_joint: .inf,
                         wrist_2_joint: .inf, wrist_3_joint: .inf}
-initial: {q: [0, -0.3, 0.0, -1.2707963, -1.5707963, 0]}
-duration: 1.5
+initial: {q: [0, -pi/2, 0, -pi/2, 0, 0]}
+duration: 2.5
 rates: {control: 20000, command: 200, sensing: 30, log: 1000}
 plant: {type: kinematic}
 risk: {cartesian_buffer: 0.1, shaping: paper_cubic, self_collision: false, joint_limits: false}
@@ -23,4 +28,4 @@ nominal: {type: cartesian_impedance, k_x: 10, b_x: 6.3246, orientation: damping}
 environment:
   - name: ball
     shape: {type: sphere, radius: 0.03}
-    pose: {xyz: [0.004, 0.02, 0.3105]}
+    pose: {xyz: [0.002, 0.1333, 1.204]}
