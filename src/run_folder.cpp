@@ -836,7 +836,7 @@ std::string summaryJson(const SimulationSummary& s) {
     j["live"] = {{"exit", l.exit}, {"message", l.message}, {"robot", l.robot}, {"scheduling", l.scheduling},
                  {"realtime", l.realtime}, {"control_rate_hz", l.control_rate_hz}, {"period_us", l.period_us},
                  {"lateness_us", stats(l.lateness_us)}, {"compute_us", stats(l.compute_us)}, {"overruns", l.overruns},
-                 {"resyncs", l.resyncs}, {"robot_states", l.robot_states},
+                 {"resyncs", l.resyncs}, {"schedule_kept", l.scheduleKept()}, {"robot_states", l.robot_states},
                  {"robot_state_interval_ms", stats(l.robot_state_interval_ms)},
                  {"max_following_error_rad", l.max_following_error_rad}, {"commands_sent", l.commands_sent},
                  {"log_dropped", l.log_dropped},

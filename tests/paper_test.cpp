@@ -225,8 +225,10 @@ TEST(Paper, Claim5_NoTrappingOnceTheObstacleLeaves) {
   EXPECT_GT(c.summary.min_distance_m, 0.0);
 }
 
-// Claim 6, continuous acceleration: no jumps in q̈_d when pairs activate or deactivate. Experiment 2 with the
-// environment sensed at the control rate (so that the 30 Hz sensor's own steps do not enter), the orientation
+// Claim 6, continuous acceleration: no jumps in q̈_d when pairs activate or deactivate. Experiment 2's scripted
+// variant (a forearm on a quintic path: the recorded person's joints are interpolated linearly between
+// frames, so their velocity steps at every frame whatever the law does) with the environment sensed at the
+// control rate (so that the 30 Hz sensor's own steps do not enter), the orientation
 // rows kept on (switching them off on activation, as the paper's Experiment 1 does, is itself a jump of the
 // nominal task) and every cycle logged. A continuous command changes per cycle in proportion to the cycle
 // time; a jump does not. So the run is made at 20 and at 40 kHz: the largest change of q̈_d between two
@@ -239,7 +241,7 @@ TEST(Paper, Claim6_ContinuousAccelerationCommand) {
       // The law's own continuity, as the paper claims it: the robot's limits off (a joint that reaches a
       // velocity or acceleration bound has its acceleration cut at once, which is the saturation's doing,
       // not the law's: docs/safety.md; across an activation with the limits on: limits_test.cpp).
-      const Collector c = run("experiment2.yaml", {{"rates.control", rate}, {"rates.sensing", rate}, {"rates.log", rate},
+      const Collector c = run("experiment2_scripted.yaml", {{"rates.control", rate}, {"rates.sensing", rate}, {"rates.log", rate},
                                                   {"nominal.orientation_off_while_avoiding", "false"}, {"risk.bias", bias},
                                                   {"risk.shaping", shaping}, {"plant.saturate", "false"}});
       double jump = 0;

@@ -90,6 +90,11 @@ void printLive(const LiveReport& l) {
     std::printf("%-28s %s\n", "frame in to command out", stats(p.frame_to_command_ms, " ms").c_str());
   }
   if (l.log_dropped > 0) std::printf("%-28s %ld log records dropped (queue full)\n", "warning", l.log_dropped);
+  if (!l.scheduleKept())
+    std::printf("%-28s the control loop did not keep its schedule (lateness p99 %s, %ld restarts): the commands came late in "
+                "bursts and the avoidance acted on a late world; this run does not show the controller's behaviour "
+                "(a loaded machine? docs/live.md)\n",
+                "warning", fmt(l.lateness_us.p99, " us").c_str(), l.resyncs);
 }
 
 }  // namespace

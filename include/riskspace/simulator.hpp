@@ -195,6 +195,12 @@ struct LiveReport {
   long log_dropped = 0;    ///< log records the full queue refused (the files miss those rows)
   double brake_started_s = -1, stopped_s = -1;
   std::vector<LivePersonReport> people;
+
+  /// Whether the loop kept its schedule well enough for the run to show the controller's behaviour: no
+  /// restart of the schedule and a cycle-start lateness p99 within 1 ms (a fifth of a 200 Hz command
+  /// period). A run that did not is flagged in its summary (`live.schedule_kept`) and warned about: on a
+  /// loaded machine the commands come late in bursts, and the avoidance acts on a late world (docs/live.md).
+  bool scheduleKept() const noexcept { return resyncs == 0 && !(lateness_us.p99 > 1000.0); }
 };
 
 struct SimulationSummary {

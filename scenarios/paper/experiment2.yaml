@@ -1,12 +1,17 @@
 # Experiment 2 of the paper (Section 4.3, Fig. 10): a person tries to touch the robot while it holds its
-# task; the robot evades. Until human recordings are used, the person's forearm is a scripted capsule that
-# reaches toward the tool at 0.5 m/s, stays, and withdraws. The NTU arm's parameters are not published:
-# the UR5e (also 6 dof) stands in for it.
+# task, and the robot evades. As in the paper the person is tracked by a Kinect: the demo's Kinect v2
+# recording (data/humans/kinect2_reach_toward_sensor.csv, provenance in data/SOURCES.md), placed as in
+# scenarios/demo.yaml (the sensor behind the robot, 0.62 m up, looking along +x at the person), reaches
+# twice with the right hand up and forward to the tool, which the Cartesian impedance holds at its home
+# position. The run is the recording's 1.2 to 9.7 s (the person then steps toward the sensor, through the
+# robot's base). The experiments' settings (Section 4.3): d_C = 25 cm, d_J = 10 degrees, k_r = 100,
+# b_r = 20, sigma_thre = 0.01. The scripted forearm used before is experiment2_scripted.yaml. The NTU arm's
+# parameters are not published: the UR5e (also 6 dof) stands in for it.
 name: experiment2
-description: a scripted forearm reaches for the tool, stays, and withdraws
+description: a Kinect-recorded person reaches for the held tool twice
 robot: ur5e
 initial: {q: home}
-duration: 6.0
+duration: 8.5
 rates: {control: 20000, command: 200, sensing: 30, log: 200}
 plant: {type: kinematic}
 risk: {cartesian_buffer: 0.25, joint_buffer_deg: 10, shaping: paper_cubic}   # φ(r) = r³/3 (§4.1)
@@ -18,11 +23,13 @@ nominal:
   orientation: damping
   orientation_off_while_avoiding: true
 environment:
-  - name: forearm
-    shape: {type: capsule, a: [0, 0, 0], b: [0.25, 0, 0], radius: 0.045}
-    pose: {xyz: [1.2, 0.1333, 0.45]}
-    motion:
-      type: path
-      waypoints: [[1.2, 0.1333, 0.45], [0.62, 0.1333, 0.45], [0.62, 0.1333, 0.45], [1.2, 0.1333, 0.45]]
-      times: [0.5, 1.7, 3.2, 4.4]
-      blend: rest_to_rest
+  - name: person
+    human:
+      file: ../../data/humans/kinect2_reach_toward_sensor.csv
+      format: kinect2_csv
+      sensor: {xyz: [-0.2, -0.2, 0.62], axes: [+y, +z, +x]}
+      time_offset: -1.2
+      prediction: hold
+      inferred: inflate
+      inflate_by: 0.05
+      timeout: 0.2
