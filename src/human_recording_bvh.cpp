@@ -41,6 +41,11 @@ struct Token {
   int line;
 };
 
+// A real skeleton nests 5 to 30 joints deep and has at most a few hundred: these bound the recursion and
+// the work for hostile files (docs/human-formats.md).
+constexpr int kMaxBvhDepth = 256;
+constexpr size_t kMaxBvhJoints = 4096;
+
 class BvhHierarchy {
  public:
   BvhHierarchy(std::string source, std::vector<Token> tokens) : source_(std::move(source)), t_(std::move(tokens)) {}
@@ -55,7 +60,7 @@ class BvhHierarchy {
       if (t_[k_].text != "ROOT")
         fail(t_[k_].line, "HIERARCHY", std::string(t_[k_].text), "expected ROOT (or MOTION after the hierarchy)");
       ++k_;
-      joint(-1, false);
+      joint(-1, false, 1);
     }
     return std::move(joints_);
   }
@@ -72,7 +77,11 @@ class BvhHierarchy {
     return t_[k_++];
   }
 
-  void joint(int parent, bool end_site) {
+  void joint(int parent, bool end_site, int depth) {
+    if (depth > kMaxBvhDepth)
+      fail(t_[k_ - 1].line, "HIERARCHY", "", "joints nested more than " + std::to_string(kMaxBvhDepth) + " deep");
+    if (joints_.size() >= kMaxBvhJoints)
+      fail(t_[k_ - 1].line, "HIERARCHY", "", "more than " + std::to_string(kMaxBvhJoints) + " joints");
     BvhJoint j;
     j.parent = parent;
     j.end_site = end_site;
@@ -124,10 +133,10 @@ class BvhHierarchy {
         channels_ += ch.size();
       } else if (tok.text == "JOINT") {
         if (end_site) fail(tok.line, field, "JOINT", "an End Site has no children");
-        joint(self, false);
+        joint(self, false, depth + 1);
       } else if (tok.text == "End") {
         if (end_site) fail(tok.line, field, "End", "an End Site has no children");
-        joint(self, true);
+        joint(self, true, depth + 1);
       } else if (isChannel(tok.text)) {
         fail(tok.line, field + " CHANNELS", std::string(tok.text),
              "more channel names than the CHANNELS count says");

@@ -2,6 +2,8 @@
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>
+
+#include <cstring>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -212,6 +214,60 @@ class XmlChecker {
 
 // ---- urdfdom -----------------------------------------------------------------------------------
 
+// XML parsers recurse per nesting level: a deeply nested file (10⁵ levels) overflows the stack inside
+// them. So the nesting is measured first, by a linear scan that recurses nowhere, and a file nested deeper
+// than kMaxXmlDepth is refused (a URDF nests 5 deep, an SRDF 3). Comments, CDATA, processing instructions
+// and declarations are skipped; quoted attribute values may hold '>'.
+constexpr int kMaxXmlDepth = 100;
+
+void checkXmlNesting(const std::string& xml, const std::string& source) {
+  int depth = 0, line = 1;
+  const size_t n = xml.size();
+  auto skipTo = [&](size_t from, const char* end) {
+    const size_t at = xml.find(end, from);
+    const size_t stop = at == std::string::npos ? n : at + std::strlen(end);
+    for (size_t k = from; k < stop && k < n; ++k) line += xml[k] == '\n';
+    return stop;
+  };
+  for (size_t i = 0; i < n;) {
+    const char c = xml[i];
+    if (c == '\n') ++line;
+    if (c != '<') {
+      ++i;
+      continue;
+    }
+    if (xml.compare(i, 4, "<!--") == 0) {
+      i = skipTo(i + 4, "-->");
+    } else if (xml.compare(i, 9, "<![CDATA[") == 0) {
+      i = skipTo(i + 9, "]]>");
+    } else if (i + 1 < n && (xml[i + 1] == '?' || xml[i + 1] == '!')) {
+      i = skipTo(i + 2, ">");
+    } else if (i + 1 < n && xml[i + 1] == '/') {
+      if (depth > 0) --depth;
+      i = skipTo(i + 2, ">");
+    } else {
+      // An opening tag: to its '>' outside quotes; "/>" closes it at once.
+      size_t k = i + 1;
+      char quote = 0;
+      for (; k < n; ++k) {
+        if (xml[k] == '\n') ++line;
+        if (quote) {
+          if (xml[k] == quote) quote = 0;
+        } else if (xml[k] == '"' || xml[k] == '\'') {
+          quote = xml[k];
+        } else if (xml[k] == '>') {
+          break;
+        }
+      }
+      const bool self_closing = k < n && k > i + 1 && xml[k - 1] == '/';
+      if (!self_closing && ++depth > kMaxXmlDepth)
+        throw InputError(source, line, "XML", "", "elements nested more than " + std::to_string(kMaxXmlDepth) +
+                                                      " deep (a URDF nests 5): refused before parsing");
+      i = k < n ? k + 1 : n;
+    }
+  }
+}
+
 class CaptureLog : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
@@ -228,6 +284,7 @@ urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& xml, const std
   console_bridge::useOutputHandler(&capture);
   urdf::ModelInterfaceSharedPtr model;
   std::string exception;
+  checkXmlNesting(xml, source);
   try {
     model = urdf::parseURDF(xml);
   } catch (const std::exception& e) {
@@ -414,6 +471,7 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir, 
 
 std::vector<Model::DisabledPair> loadSrdfDisabledPairs(const std::string& path, const std::vector<std::string>& link_names) {
   const std::string xml = readFile(path, "srdf");
+  checkXmlNesting(xml, path);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) throw InputError(path, doc.ErrorRow(), "XML", "", std::string("malformed XML: ") + doc.ErrorDesc());
@@ -461,6 +519,7 @@ Model loadUrdfString(const std::string& xml, const std::string& source, const st
 Model loadUrdfString(const std::string& xml, const std::string& source, const std::optional<std::string>& sidecar_yaml,
                      const std::string& sidecar_source, const UrdfOptions& options) {
   namespace fs = std::filesystem;
+  checkXmlNesting(xml, source);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error())

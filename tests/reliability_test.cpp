@@ -1,0 +1,86 @@
+// Hostile input the readers must refuse with an InputError instead of crashing (issue: deep nesting
+// overflowed the stack inside the XML parser and in the BVH reader's recursion). Each case would end this
+// test program with SIGSEGV without the limits; with them it is an error naming the file and the line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "riskspace/errors.hpp"
+#include "riskspace/human_recording.hpp"
+#include "riskspace/robots.hpp"
+#include "riskspace/urdf.hpp"
+
+namespace riskspace {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The InputError's text for `f()`, "" when it throws none (a failure).
+template <class F>
+std::string inputError(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return "";
+}
+
+std::string nested(const std::string& open, const std::string& close, int depth) {
+  std::string s;
+  s.reserve((open.size() + close.size()) * static_cast<size_t>(depth));
+  for (int i = 0; i < depth; ++i) s += open;
+  for (int i = 0; i < depth; ++i) s += close;
+  return s;
+}
+
+TEST(Reliability, ADeeplyNestedUrdfIsRefusedBeforeParsing) {
+  const std::string xml = "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n" + nested("<a>", "</a>", 200000) + "</robot>\n";
+  const std::string e = inputError([&] { loadUrdfString(xml, "deep.urdf"); });
+  EXPECT_NE(e.find("deep.urdf:3: XML: elements nested more than 100 deep"), std::string::npos) << e;
+}
+
+TEST(Reliability, NestingWithinTheLimitReachesTheUsualChecks) {
+  // 60 levels, inside a comment-free but meaningless structure: the URDF loader's own error, not the
+  // nesting limit's; comments, CDATA and quoted '>' do not count as elements.
+  const std::string xml = "<robot name=\"r\"><!-- <a><a><a> --><![CDATA[<b><b>]]>" + nested("<x k=\"a>b\">", "</x>", 60) +
+                          "</robot>";
+  const std::string e = inputError([&] { loadUrdfString(xml, "shallow.urdf"); });
+  EXPECT_EQ(e.find("nested more than"), std::string::npos) << e;
+  // And a real robot loads (its file nests 5 deep).
+  EXPECT_NO_THROW(loadUrdfString(builtinRobotFile("panda.urdf"), "panda.urdf", builtinRobotFile("panda.riskspace.yaml"), "panda.riskspace.yaml",
+                                 UrdfOptions{}));
+}
+
+TEST(Reliability, ADeeplyNestedSrdfIsRefused) {
+  const fs::path p = fs::temp_directory_path() / ("riskspace_deep_" + std::to_string(::getpid()) + ".srdf");
+  std::ofstream(p) << "<robot name=\"r\">" << nested("<group>", "</group>", 100000) << "</robot>";
+  const std::string e = inputError([&] { loadSrdfDisabledPairs(p.string(), {"a", "b"}); });
+  EXPECT_NE(e.find("elements nested more than 100 deep"), std::string::npos) << e;
+  fs::remove(p);
+}
+
+TEST(Reliability, ADeeplyNestedBvhIsRefused) {
+  std::string bvh = "HIERARCHY\nROOT hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n";
+  for (int i = 0; i < 100000; ++i) bvh += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 0.1 0\n";
+  for (int i = 0; i < 100001; ++i) bvh += "}\n";
+  bvh += "MOTION\nFrames: 1\nFrame Time: 0.033\n0 0 0\n";
+  const std::string e = inputError([&] { readRecordingText(bvh, "deep.bvh"); });
+  EXPECT_NE(e.find("deep.bvh:"), std::string::npos) << e;
+  EXPECT_NE(e.find("joints nested more than 256 deep"), std::string::npos) << e;
+}
+
+TEST(Reliability, ABvhWithTooManyJointsIsRefused) {
+  std::string bvh = "HIERARCHY\nROOT hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n";
+  for (int i = 0; i < 5000; ++i) bvh += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 0.1 0\n}\n";
+  bvh += "}\nMOTION\nFrames: 1\nFrame Time: 0.033\n0 0 0\n";
+  const std::string e = inputError([&] { readRecordingText(bvh, "wide.bvh"); });
+  EXPECT_NE(e.find("more than 4096 joints"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace riskspace
