@@ -76,8 +76,18 @@ std::vector<std::string> YamlField::keys() const {
 void YamlField::checkKeys(std::initializer_list<const char*> known) const {
   requireMap();
   std::vector<std::string> names(known.begin(), known.end());
+  std::vector<std::pair<std::string, int>> seen;  // each key and its line: a key given twice is an error
   for (const auto& kv : node_) {
+    const YAML::Mark m = kv.first.Mark();
+    const int at = m.line >= 0 ? m.line + 1 : line();
+    if (!kv.first.IsScalar())
+      throw InputError(source_, at, path_.empty() ? "(key)" : path_, "", "a key must be a plain name, not a list or a map");
     const std::string key = kv.first.as<std::string>();
+    for (const auto& [k, l] : seen)
+      if (k == key)
+        throw InputError(source_, at, path_.empty() ? key : path_ + "." + key, key,
+                         "key given twice (first at line " + std::to_string(l) + "); give it once");
+    seen.emplace_back(key, at);
     if (std::find(names.begin(), names.end(), key) != names.end()) continue;
     const std::string suggestion = closestMatch(key, names);
     std::string problem = "unknown key";
@@ -86,8 +96,7 @@ void YamlField::checkKeys(std::initializer_list<const char*> known) const {
       problem += "; valid keys:";
       for (const auto& n : names) problem += " " + n;
     }
-    const YAML::Mark m = kv.first.Mark();
-    throw InputError(source_, m.line >= 0 ? m.line + 1 : line(), path_.empty() ? key : path_ + "." + key, key, problem);
+    throw InputError(source_, at, path_.empty() ? key : path_ + "." + key, key, problem);
   }
 }
 

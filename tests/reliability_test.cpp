@@ -84,3 +84,26 @@ TEST(Reliability, ABvhWithTooManyJointsIsRefused) {
 
 }  // namespace
 }  // namespace riskspace
+
+#include "riskspace/scenario.hpp"
+
+namespace riskspace {
+namespace {
+
+TEST(Reliability, AYamlKeyGivenTwiceIsAnErrorNamingBothLines) {
+  // yaml-cpp keeps both; the first used to win silently.
+  const std::string yaml = "name: twice\nrobot: ur5e\nduration: 1.0\nduration: 2.0\n";
+  const std::string e = inputError([&] { loadScenarioString(yaml, "twice.yaml", "."); });
+  EXPECT_NE(e.find("twice.yaml:4: duration: key given twice (first at line 3)"), std::string::npos) << e;
+}
+
+TEST(Reliability, AYamlKeyThatIsNotAPlainNameIsAnInputError) {
+  // It ended in exit 3 with yaml-cpp's own bad-conversion message.
+  const std::string yaml = "name: odd\nrobot: ur5e\n[1, 2]: 3\n";
+  const std::string e = inputError([&] { loadScenarioString(yaml, "odd.yaml", "."); });
+  EXPECT_NE(e.find("odd.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("a key must be a plain name"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace riskspace
