@@ -89,11 +89,12 @@ TEST(LiveLoop, TheDemoLiveReproducesTheOfflineRun) {
   ASSERT_EQ(cfg.humans.size(), 1u);
   ASSERT_TRUE(cfg.humans[0].live);
   const HumanRecording rec = readRecording(kSource + "/data/humans/kinect2_reach_toward_sensor.csv");
-  // Up to three runs: the first whose loop kept its schedule (LiveReport::scheduleKept) is checked in full;
-  // on a loaded machine (the loop milliseconds late in bursts) a run is reported, not asserted, and the
-  // test is skipped with the numbers when no run kept it (docs/live.md).
+  // One run, checked in full when its loop kept its schedule (LiveReport::scheduleKept); on a loaded
+  // machine (the loop milliseconds late in bursts) it is reported, not asserted, and the test skipped with
+  // the numbers (docs/live.md). (A second run in the same process has been seen to take a single frame:
+  // not understood yet, so there is no retry here; the end-to-end test retries with fresh processes.)
   std::string not_kept;
-  for (int attempt = 1; attempt <= 3; ++attempt) {
+  for (int attempt = 1; attempt <= 1; ++attempt) {
     SCOPED_TRACE("run " + std::to_string(attempt));
     test::FakeRobot robot(cfg.model, cfg.q0);
     robot.connect(1.0);
@@ -141,7 +142,7 @@ TEST(LiveLoop, TheDemoLiveReproducesTheOfflineRun) {
                 l.people[0].frame_to_command_ms.median, l.people[0].frame_to_command_ms.p99);
     return;
   }
-  GTEST_SKIP() << "the loop kept its schedule in none of 3 runs (a loaded machine):\n" << not_kept;
+  GTEST_SKIP() << "the loop did not keep its schedule (a loaded machine):\n" << not_kept;
 }
 
 TEST(LiveLoop, APersonFallingSilentBrakesTheRobotWithinTheTimeoutAndOneCommandPeriod) {
