@@ -110,7 +110,9 @@ TEST(LiveLoop, TheDemoLiveReproducesTheOfflineRun) {
     ASSERT_TRUE(live.live);
     const LiveReport& l = *live.live;
     EXPECT_EQ(live.nonfinite_commands, 0);
-    if (!l.scheduleKept()) {
+    // The band assumes shifts of a few milliseconds, not bursts: as in live_e2e_test, lateness p99 within
+    // 0.2 ms (idle: about 0.05 ms) on top of the program's own 1 ms flag.
+    if (!l.scheduleKept() || l.lateness_us.p99 > 200.0) {
       // (late commands can also end the run as a fault of the robot's: not following, lost; both stop it)
       std::printf("run %d: the loop did not keep its schedule (lateness p99 %.1f us, %ld resyncs): not asserted; exit %s, "
                   "min distance %.4f m, %ld contacts\n",
