@@ -14,6 +14,8 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/detail/gjk_solver_libccd.h>
 
+#include <csetjmp>
+#include <csignal>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -188,6 +190,37 @@ bool fclDistance(const fcl::detail::GJKSolver_libccd<double>& solver, const Body
   return false;
 }
 
+// Debian's FCL is built with assertions, and libccd's EPA asserts (ComputeVisiblePatch:
+// isOutsidePolytopeFace) on some polytope pairs, which aborts the process. Its signed-distance queries run
+// under a SIGABRT handler that jumps back here: such a pair is counted as "FCL aborted" and not compared
+// (what FCL allocated for it leaks). Seen once in ~10⁶ box-box overlaps (seed 24573245).
+sigjmp_buf g_fcl_abort;
+volatile std::sig_atomic_t g_in_fcl = 0;
+extern "C" void onFclAbort(int) {
+  if (g_in_fcl) siglongjmp(g_fcl_abort, 1);
+  std::signal(SIGABRT, SIG_DFL);
+  std::raise(SIGABRT);
+}
+
+// false when FCL aborted.
+bool guardedFclSignedDistance(const fcl::detail::GJKSolver_libccd<double>& solver, const Body& a, const Body& b, double* d,
+                              Vector3d* p1, Vector3d* p2) {
+  struct sigaction sa {}, old {};
+  sa.sa_handler = onFclAbort;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGABRT, &sa, &old);
+  bool ok = true;
+  if (sigsetjmp(g_fcl_abort, 1) == 0) {
+    g_in_fcl = 1;
+    fclDistance(solver, a, b, true, d, p1, p2);
+  } else {
+    ok = false;
+  }
+  g_in_fcl = 0;
+  sigaction(SIGABRT, &old, nullptr);
+  return ok;
+}
+
 enum class Case { General, Touching, Penetrating, Inside, Parallel, ZeroLength, kCount };
 const char* caseName(Case c) {
   switch (c) {
@@ -204,7 +237,7 @@ const char* caseName(Case c) {
 struct Stats {
   long separated = 0, overlapping = 0, witnesses = 0;
   double max_sep_err = 0, max_pen_err = 0, max_witness_err = 0, max_consistency = 0;
-  long pen_compared = 0;
+  long pen_compared = 0, fcl_aborted = 0;
   long cores_apart = 0, cores_overlapping = 0;
   double max_core_err = 0, max_core_pen_err = 0, max_target_err = 0;
   std::array<long, static_cast<size_t>(Case::kCount)> per_case{};
@@ -272,7 +305,11 @@ TEST_P(FclComparison, DistancesAndWitnessPointsAgree) {
       const Body ca = coreOf(a), cb = coreOf(b);
       const bool apart = r.core_distance > 1e-7;
       if (apart || r.core_distance < -1e-4) {
-        fclDistance(solver, ca, cb, !apart, &d_fcl, &p1, &p2);
+        if (apart) fclDistance(solver, ca, cb, false, &d_fcl, &p1, &p2);
+        else if (!guardedFclSignedDistance(solver, ca, cb, &d_fcl, &p1, &p2)) {
+          ++st.fcl_aborted;
+          continue;
+        }
         const double err = std::abs(d_fcl - r.core_distance);
         (apart ? st.max_core_err : st.max_core_pen_err) = std::max(apart ? st.max_core_err : st.max_core_pen_err, err);
         ++(apart ? st.cores_apart : st.cores_overlapping);
@@ -309,7 +346,10 @@ TEST_P(FclComparison, DistancesAndWitnessPointsAgree) {
       } else if (!curved && r.distance < -1e-4) {
         // (Shallower overlaps are left out: Debian's FCL asserts inside libccd's EPA on nearly touching
         // polytopes.)
-        fclDistance(solver, a, b, true, &d_fcl, &p1, &p2);
+        if (!guardedFclSignedDistance(solver, a, b, &d_fcl, &p1, &p2)) {
+          ++st.fcl_aborted;
+          continue;
+        }
         const double err = std::abs(d_fcl - r.distance);
         st.max_pen_err = std::max(st.max_pen_err, err);
         ++st.pen_compared;
@@ -322,11 +362,12 @@ TEST_P(FclComparison, DistancesAndWitnessPointsAgree) {
     if (st.per_case[k]) std::printf("%s%s %ld", k ? ", " : "", caseName(static_cast<Case>(k)), st.per_case[k]);
   std::printf("):\n             cores apart %ld max |err| %.2e, cores overlapping %ld max |err| %.2e, unique witnesses "
               "%ld max |err| %.2e;\n             shapes apart %ld max |err| %.2e, overlapping %ld (compared %ld) max |err| %.2e; "
-              "consistency %.1e; touching-by-construction max |err| %.1e\n",
+              "consistency %.1e; touching-by-construction max |err| %.1e; FCL aborted %ld\n",
               st.cores_apart, st.max_core_err, st.cores_overlapping, st.max_core_pen_err, st.witnesses, st.max_witness_err,
               st.separated, st.max_sep_err, st.overlapping, st.pen_compared, st.max_pen_err, st.max_consistency,
-              st.max_target_err);
+              st.max_target_err, st.fcl_aborted);
   EXPECT_LT(st.max_consistency, 1e-12);
+  EXPECT_LE(st.fcl_aborted * 1000, st.pen_compared) << "FCL's EPA aborted on more than 1 in 1000 overlapping pairs";
   EXPECT_GT(st.cores_apart, n / 4);
 }
 

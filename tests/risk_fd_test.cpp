@@ -265,10 +265,11 @@ TEST(RiskFiniteDifferences, BiasTermsAndEnvironmentRate) {
       const double radii = ws.robot_shapes[static_cast<size_t>(p.body_a)].radius + B0.radius;
       const double db = p.buffer;
       const Shaped sh0 = shapeRisk(space.options().shaping, ps0.r);
-      (void)sh0;
       // Along t: the true r_+ and the frozen-witness r_+ at t = -ht, 0, ht, then at +/- 1e-6 for the rate.
-      // The step follows the core distance: near-crossing cores make the fourth derivative ~ v^4 / rho^3.
-      const double ht = std::clamp(2e-3 * std::abs(ps0.geometry.core_distance), 1e-6, 1e-4);
+      // The step follows the core distance: near-crossing cores make the fourth derivative ~ v^4 / rho^3
+      // (after the Richardson step below the truncation error is O((|v| ht / rho)^4), negligible at
+      // 2 % of rho per unit speed; a smaller step only raises the round-off floor, ~ 1 / ht^2).
+      const double ht = std::clamp(2e-2 * std::abs(ps0.geometry.core_distance), 1e-6, 1e-4);
       // Samples at t = -h, 0, h, then ±1e-6 (the rate), then ±h/2 (Richardson extrapolation of the
       // second difference: O(h⁴) instead of O(h²)).
       const double times[7] = {-ht, 0, ht, -1e-6, 1e-6, -0.5 * ht, 0.5 * ht};
@@ -314,9 +315,16 @@ TEST(RiskFiniteDifferences, BiasTermsAndEnvironmentRate) {
       const double acc_true = second(r_true);
       const double acc_frozen = second(r_frozen);
       // r̈_+ = J q̈ + h with q̈ = 0 along the path.
-      // Tolerances: relative to the value, plus the second difference's own round-off, ~ eps |r_+| / h²
-      // (the step shrinks with the core distance, and r_+ is large in deep penetration).
-      const double roundoff = 64 * 2.2e-16 * (1 + std::abs(r_true[1])) / (ht * ht);
+      // Tolerances: relative to the value, plus the second difference's own round-off. Each r_+ carries
+      // the distance's round-off, a few ulps of the coordinates (metres, up to about 1), scaled by
+      // |φ'(r)| / d̄, on top of r_+'s own; the Richardson combination of the two second differences
+      // multiplies it by (4·16 + 4) / 3 ≈ 23, over ht². (A self pair whose cores stay a constant 4.7 mm
+      // apart, deep in penetration, has r̈_+ = 0 and an exact h of 1e-8, while the differences of its
+      // r_+ ≈ 27 read 7e-3: round-off amplified by |φ'| / d̄ = 2 000, which an estimate from |r_+| alone
+      // missed.)
+      const double geometry_ulps = 16 * 2.2e-16 * 2.0;
+      const double r_roundoff = std::abs(sh0.dphi) * geometry_ulps / db + 4 * 2.2e-16 * (1 + std::abs(r_true[1]));
+      const double roundoff = 23 * r_roundoff / (ht * ht);
       const double scale = 1 + std::abs(acc_true), scale_frozen = 1 + std::abs(acc_frozen);
       t.scale = std::max(t.scale, std::abs(acc_true));
       t.fixed_vs_frozen = std::max(t.fixed_vs_frozen, std::abs(ws.h_fixed[i] - acc_frozen) / scale_frozen);
