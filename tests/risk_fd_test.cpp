@@ -320,7 +320,7 @@ TEST(RiskFiniteDifferences, BiasTermsAndEnvironmentRate) {
       // |φ'(r)| / d̄, on top of r_+'s own; the Richardson combination of the two second differences
       // multiplies it by (4·16 + 4) / 3 ≈ 23, over ht². (A self pair whose cores stay a constant 4.7 mm
       // apart, deep in penetration, has r̈_+ = 0 and an exact h of 1e-8, while the differences of its
-      // r_+ ≈ 27 read 7e-3: round-off amplified by |φ'| / d̄ = 2 000, which an estimate from |r_+| alone
+      // r_+ = 27 read 7e-3: round-off amplified by |φ'| / d̄ = 540, which an estimate from |r_+| alone
       // missed.)
       const double geometry_ulps = 16 * 2.2e-16 * 2.0;
       const double r_roundoff = std::abs(sh0.dphi) * geometry_ulps / db + 4 * 2.2e-16 * (1 + std::abs(r_true[1]));
