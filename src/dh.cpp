@@ -130,11 +130,7 @@ Model loadDhYamlString(const std::string& yaml, const std::string& source) {
 }
 
 Model loadDhYaml(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "dh", path, "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return loadDhYamlString(ss.str(), path);
+  return loadDhYamlString(readInputFile(path, "dh", kMaxDescriptionBytes), path);
 }
 
 }  // namespace riskspace

@@ -141,11 +141,7 @@ HumanRecording readRecording(const std::string& path, const RecordingOptions& op
                        "expected metres per file unit (> 0), or 0 for the format's default");
     std::vector<detail::JsonDocument> docs;
     for (const std::string& f : files) {
-      std::ifstream in(f, std::ios::binary);
-      if (!in) throw InputError(f, 0, "file", "", "cannot open the file");
-      std::ostringstream ss;
-      ss << in.rdbuf();
-      docs.push_back({f, ss.str()});
+      docs.push_back({f, readInputFile(f, "file", kMaxRecordingBytes)});
     }
     HumanRecording rec;
     rec.source = path;
@@ -157,11 +153,7 @@ HumanRecording readRecording(const std::string& path, const RecordingOptions& op
                                "each frame's *_keypoints.json");
     return r;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "file", "", "cannot open the file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return readRecordingText(ss.str(), path, options);
+  return readRecordingText(readInputFile(path, "file", kMaxRecordingBytes), path, options);
 }
 
 }  // namespace riskspace

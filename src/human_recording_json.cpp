@@ -41,6 +41,9 @@ int lineOf(const std::string& text, size_t offset) {
 json parseJson(const std::string& text, const std::string& source, int line_base) {
   try {
     return json::parse(text);
+  } catch (const json::out_of_range& e) {  // a number beyond the double range
+    throw InputError(source, line_base, "json", text.substr(0, std::min<size_t>(text.size(), 40)),
+                     std::string("not readable JSON: ") + e.what());
   } catch (const json::parse_error& e) {
     const int line = line_base > 0 ? line_base : lineOf(text, e.byte > 0 ? e.byte - 1 : 0);
     std::string what = e.what();
@@ -241,7 +244,7 @@ HumanRecording readOpenPoseJson(const std::vector<JsonDocument>& docs, HumanReco
   for (const JsonDocument& d : docs) {
     if (isBlank(d.text)) throw InputError(d.source, 0, "file", "", "the file is empty");
     if (json::accept(d.text)) {
-      frames.push_back({d.source, 0, json::parse(d.text)});
+      frames.push_back({d.source, 0, parseJson(d.text, d.source, 0)});
       continue;
     }
     for (const TextLine& l : splitLines(d.text)) {

@@ -80,11 +80,7 @@ Model loadRobot(const std::string& name_or_path, const UrdfOptions& options) {
     std::optional<std::string> sidecar;
     std::string sidecar_source;
     if (!options.sidecar_path.empty()) {
-      std::ifstream in(options.sidecar_path, std::ios::binary);
-      if (!in) throw InputError(options.sidecar_path, 0, "sidecar", options.sidecar_path, "cannot open the file");
-      std::ostringstream ss;
-      ss << in.rdbuf();
-      sidecar = ss.str();
+      sidecar = readInputFile(options.sidecar_path, "sidecar", kMaxDescriptionBytes);
       sidecar_source = options.sidecar_path;
     } else if (b.sidecar && options.use_sidecar) {
       sidecar = builtinRobotFile(b.sidecar);
@@ -134,21 +130,14 @@ LoadedRobot loadRobotWithUrdf(const std::string& name_or_path) {
   std::string lower = name_or_path;
   std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
   if (endsWith(lower, ".urdf") || endsWith(lower, ".xml")) {
-    std::ifstream in(name_or_path, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    r.urdf_text = ss.str();
+    r.urdf_text = readInputFile(name_or_path, "urdf", kMaxDescriptionBytes);
     r.urdf_source = name_or_path;
   }
   return r;
 }
 
 LoadedRobot loadRobotWithSidecar(const std::string& name_or_path, const std::string& sidecar_path) {
-  std::ifstream in(sidecar_path, std::ios::binary);
-  if (!in) throw InputError(sidecar_path, 0, "sidecar", sidecar_path, "cannot open the file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string sidecar = ss.str();
+  const std::string sidecar = readInputFile(sidecar_path, "sidecar", kMaxDescriptionBytes);
   for (const auto& b : kBuiltins)
     if (name_or_path == b.name) {
       if (!endsWith(b.file, ".urdf"))
@@ -165,10 +154,7 @@ LoadedRobot loadRobotWithSidecar(const std::string& name_or_path, const std::str
   UrdfOptions o;
   o.sidecar_path = sidecar_path;
   LoadedRobot r{loadUrdf(name_or_path, o), "", name_or_path};
-  std::ifstream u(name_or_path, std::ios::binary);
-  std::ostringstream us;
-  us << u.rdbuf();
-  r.urdf_text = us.str();
+  r.urdf_text = readInputFile(name_or_path, "urdf", kMaxDescriptionBytes);
   return r;
 }
 

@@ -98,7 +98,7 @@ std::string sceneUpdateSchema() {
                   {"description", "An update to the entities displayed in a 3D scene"},
                   {"type", "object"},
                   {"properties", {{"deletions", arrayOf(deletion)}, {"entities", arrayOf(entity)}}}};
-  return s.dump();
+  return s.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string frameTransformsSchema() {
@@ -113,14 +113,14 @@ std::string frameTransformsSchema() {
                   {"description", "A list of transforms"},
                   {"type", "object"},
                   {"properties", {{"transforms", arrayOf(tf)}}}};
-  return s.dump();
+  return s.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string objectSchema(const std::string& title, const std::vector<std::string>& fields, const json& field_schema) {
   json props = {{"timestamp", timeSchema()}};
   for (const auto& f : fields) props[f] = field_schema;
   const json s = {{"title", title}, {"type", "object"}, {"properties", props}};
-  return s.dump();
+  return s.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 // ---- message pieces ----

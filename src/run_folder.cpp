@@ -216,17 +216,16 @@ std::string runJson(const RunInfo& r) {
                       {"notes", h.notes}});
   j["humans"] = humans;
   j["warnings"] = r.warnings;
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 // ---- reading files -------------------------------------------------------------------------------------
 
 std::string readText(const fs::path& p, const std::string& what) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string(), 0, what, p.string(), "cannot open file (is this a run folder of `riskspace run`?)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::error_code ec;
+  if (!fs::exists(p, ec))
+    throw InputError(p.string(), 0, what, p.string(), "cannot open file (is this a run folder of `riskspace run`?)");
+  return readInputFile(p.string(), what, kMaxRunFileBytes);
 }
 
 int lineAt(const std::string& text, size_t offset) {
@@ -330,6 +329,8 @@ class JsonFile {
   JsonFile(const fs::path& p, const std::string& what) : path_(p.string()), text_(readText(p, what)) {
     try {
       doc_ = json::parse(text_);
+    } catch (const json::out_of_range& e) {  // a number beyond the double range
+      throw InputError(path_, 0, what, "", std::string("not readable JSON: ") + e.what());
     } catch (const json::parse_error& e) {
       const size_t at = std::min(text_.size(), static_cast<size_t>(e.byte > 0 ? e.byte - 1 : 0));
       const size_t bol = text_.rfind('\n', at == 0 ? 0 : at - 1);
@@ -719,8 +720,20 @@ std::vector<std::string> pairsColumns() {
 
 RunWriter::RunWriter(const std::string& dir, const std::string& scenario_text) : dir_(dir), scenario_text_(scenario_text) {
   std::error_code ec;
+  const fs::file_status st = fs::status(dir_, ec);
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw InputError(dir_, 0, "output directory", dir_, "exists and is not a folder");
+  created_ = !fs::exists(st);
   fs::create_directories(dir_, ec);
   if (ec) throw InputError(dir_, 0, "output directory", dir_, "cannot create it: " + ec.message());
+}
+
+void RunWriter::discard() noexcept {
+  ts_.close();
+  pairs_.close();
+  std::error_code ec;
+  for (const char* f : {"timeseries.csv", "pairs.csv", "run.json", "scenario.yaml", "summary.json"}) fs::remove(fs::path(dir_) / f, ec);
+  if (created_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
 }
 
 RunWriter::~RunWriter() = default;
@@ -843,7 +856,7 @@ std::string summaryJson(const SimulationSummary& s) {
                  {"brake_started_s", l.brake_started_s >= 0 ? json(l.brake_started_s) : json(nullptr)},
                  {"stopped_s", l.stopped_s >= 0 ? json(l.stopped_s) : json(nullptr)}, {"people", people}};
   }
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 void RunWriter::onFinish(const SimulationSummary& summary) {

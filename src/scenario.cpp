@@ -123,6 +123,13 @@ double positive(const YamlField& f) {
   return v;
 }
 
+// A positive value up to `max` (a documented bound, docs/reliability.md); `what` names its unit.
+double positiveAtMost(const YamlField& f, double max, const std::string& unit) {
+  const double v = positive(f);
+  if (v > max) f.failValue(f.node().Scalar(), "above the largest value riskspace takes, " + formatFixed(max, 0) + " " + unit);
+  return v;
+}
+
 double nonNegative(const YamlField& f) {
   const double v = f.asDouble();
   if (!(v >= 0)) f.failValue(f.node().Scalar(), "must not be negative");
@@ -222,11 +229,11 @@ Shape shape(const YamlField& f) {
   const std::string type = f["type"].asString();
   if (type == "sphere") {
     f.checkKeys({"type", "radius", "center"});
-    return Sphere{f.has("center") ? f["center"].asVector3() : Eigen::Vector3d::Zero(), positive(f["radius"])};
+    return Sphere{f.has("center") ? f["center"].asVector3() : Eigen::Vector3d::Zero(), positiveAtMost(f["radius"], kMaxLength, "m")};
   }
   if (type == "capsule") {
     f.checkKeys({"type", "a", "b", "radius"});
-    return Capsule{f["a"].asVector3(), f["b"].asVector3(), positive(f["radius"])};
+    return Capsule{f["a"].asVector3(), f["b"].asVector3(), positiveAtMost(f["radius"], kMaxLength, "m")};
   }
   if (type == "box") {
     f.checkKeys({"type", "size", "xyz", "rpy"});
@@ -257,7 +264,11 @@ Shape shape(const YamlField& f) {
 Rates rates(const YamlField& f) {
   f.checkKeys({"control", "command", "sensing", "log"});
   Rates r;
-  if (f.has("control")) r.control = positive(f["control"]);
+  if (f.has("control")) {
+    r.control = positiveAtMost(f["control"], kMaxControlRate, "Hz");
+    if (r.control < kMinControlRate)
+      f["control"].failValue(f["control"].node().Scalar(), "below the least control rate riskspace runs, " + number(kMinControlRate) + " Hz");
+  }
   if (f.has("command")) r.command = positive(f["command"]);
   if (f.has("sensing")) r.sensing = positive(f["sensing"]);
   if (f.has("log")) r.log = positive(f["log"]);
@@ -271,8 +282,8 @@ RiskOptions risk(const YamlField& f) {
   f.checkKeys({"cartesian_buffer", "self_buffer", "joint_buffer", "joint_buffer_deg", "shaping", "bias", "self_collision", "joint_limits",
                "exclude_overlapping", "excluded", "min_core_distance"});
   RiskOptions o;
-  if (f.has("cartesian_buffer")) o.cartesian_buffer = positive(f["cartesian_buffer"]);
-  if (f.has("self_buffer")) o.self_buffer = positive(f["self_buffer"]);
+  if (f.has("cartesian_buffer")) o.cartesian_buffer = positiveAtMost(f["cartesian_buffer"], kMaxLength, "m");
+  if (f.has("self_buffer")) o.self_buffer = positiveAtMost(f["self_buffer"], kMaxLength, "m");
   if (f.has("joint_buffer") && f.has("joint_buffer_deg")) f.fail("give joint_buffer or joint_buffer_deg, not both");
   if (f.has("joint_buffer")) o.joint_buffer = positive(f["joint_buffer"]);
   if (f.has("joint_buffer_deg")) o.joint_buffer = positive(f["joint_buffer_deg"]) * std::numbers::pi / 180.0;
@@ -439,7 +450,7 @@ void segmentRadii(const YamlField& f, HumanBodyOptions& body) {
     for (const std::string& key : f.keys()) {
       const bool single = humanSegmentFromName(key) != HumanSegment::Count;
       if (single != (pass == 1)) continue;
-      const double r = positive(f[key]);
+      const double r = positiveAtMost(f[key], kMaxLength, "m");
       for (int i = 0; i < kHumanSegments; ++i) {
         const auto s = static_cast<HumanSegment>(i);
         if (key == humanSegmentName(s) || (!single && key == humanSegmentKind(s))) body.radius[static_cast<size_t>(i)] = r;
@@ -516,7 +527,11 @@ void humanEntry(const YamlField& b, const std::string& name, const std::string& 
   if (h.has("acceleration")) se.acceleration = h["acceleration"].asBool();
   if (h.has("inferred"))
     se.inferred = choice<InferredPolicy>(h["inferred"]);
-  if (h.has("inflate_by")) se.inflate_by = nonNegative(h["inflate_by"]);
+  if (h.has("inflate_by")) {
+    se.inflate_by = nonNegative(h["inflate_by"]);
+    if (se.inflate_by > kMaxLength)
+      h["inflate_by"].failValue(h["inflate_by"].node().Scalar(), "above the largest value riskspace takes, " + number(kMaxLength) + " m");
+  }
   if (h.has("timeout")) se.timeout = positive(h["timeout"]);
   if (h.has("radii")) segmentRadii(h["radii"], o.body);
   if (h.has("segments")) {
@@ -645,6 +660,36 @@ std::string resolvedScenarioText(const std::string& yaml, const std::string& sou
 
 namespace {
 
+// A stiffness k and damping b that the control rate can integrate: ω Δt ≤ 0.5 with ω = √k, and b Δt ≤ 1
+// (explicit integration of r̈ = −b ṙ − k r, and of the task's impedance, diverges well before ω Δt = 2;
+// docs/reliability.md). The error names the field the user wrote: the gain, the bandwidth it came from, or
+// the control rate when the gains are the defaults.
+void checkIntegrable(const YamlField& root, const char* section, const char* k_key, double k, const char* b_key, double b,
+                     double rate) {
+  const double dt = 1 / rate;
+  const double wdt = std::sqrt(k) * dt, bdt = b * dt;
+  if (wdt <= 0.5 && bdt <= 1) return;
+  const bool stiff = wdt > 0.5;
+  const char* key = stiff ? k_key : b_key;
+  const std::string problem =
+      std::string(stiff ? k_key : b_key) + " " + formatSignificant(stiff ? k : b) + " is " +
+      (stiff ? "a bandwidth √" + std::string(k_key) + " of " + formatSignificant(std::sqrt(k)) + " rad/s"
+             : std::string("a damping rate of ") + formatSignificant(b) + " 1/s") +
+      ", more than " + number(rate) + " Hz control integrates (" +
+      (stiff ? "ω Δt = " + formatSignificant(wdt, 3) + ", at most 0.5" : "b Δt = " + formatSignificant(bdt, 3) + ", at most 1") +
+      "): lower it or raise rates.control";
+  if (root.has(section)) {
+    const YamlField s = root[section];
+    if (s.isMap()) {
+      for (const char* alt : {key, "bandwidth", "bandwidth_hz", "omega"})
+        if (s.has(alt)) s[alt].failValue(s[alt].node().Scalar(), problem);
+    }
+  }
+  if (root.has("rates") && root["rates"].isMap() && root["rates"].has("control"))
+    root["rates"]["control"].failValue(root["rates"]["control"].node().Scalar(), problem);
+  root.fail(problem);
+}
+
 SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& source, const std::string& base_dir) {
   const YamlField root(source, doc, "");
   root.checkKeys({"name", "description", "robot", "base", "initial", "duration", "rates", "plant", "risk", "controller",
@@ -712,9 +757,26 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
     for (int d = 0; d < c.model.dof(); ++d)
       if (c.q0[d] < c.model.lowerLimits()[d] || c.q0[d] > c.model.upperLimits()[d])
         in["q"].failValue(number(c.q0[d]), "joint " + c.model.dofNames()[static_cast<size_t>(d)] + " starts outside its limits");
+    for (int d = 0; d < c.model.dof(); ++d)
+      if (std::abs(c.qd0[d]) > c.model.velocityLimits()[d])
+        in["qd"].failValue(number(c.qd0[d]), "joint " + c.model.dofNames()[static_cast<size_t>(d)] + " starts faster than its velocity limit (" +
+                                                 number(c.model.velocityLimits()[d]) + " rad/s)");
   }
-  c.duration = positive(root["duration"]);
+  c.duration = positiveAtMost(root["duration"], kMaxDuration, "s");
   if (root.has("rates")) c.rates = rates(root["rates"]);
+  {
+    // Bounded work (docs/reliability.md): control cycles and log rows, and at least one cycle.
+    const YamlField df = root["duration"];
+    const auto count = [](double v) { return std::to_string(std::llround(v)); };
+    if (c.duration * c.rates.control > kMaxControlCycles)
+      df.failValue(df.node().Scalar(), "at rates.control " + number(c.rates.control) + " Hz this is " + count(c.duration * c.rates.control) +
+                                           " control cycles, more than the " + count(kMaxControlCycles) + " a run may take");
+    if (c.duration * c.rates.log > kMaxLogRows)
+      df.failValue(df.node().Scalar(), "at rates.log " + number(c.rates.log) + " Hz this is " + count(c.duration * c.rates.log) +
+                                           " log rows, more than the " + count(kMaxLogRows) + " a run may write");
+    if (c.duration * c.rates.control < 1)
+      df.failValue(df.node().Scalar(), "shorter than one control cycle (" + number(1 / c.rates.control) + " s)");
+  }
   if (root.has("plant")) {
     const YamlField pf = root["plant"];
     pf.checkKeys({"type", "torque_gain", "velocity_gain", "saturate"});
@@ -757,6 +819,17 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
     const YamlField of = root["output"];
     of.checkKeys({"pairs"});
     if (of.has("pairs")) c.record_pairs = of["pairs"].asBool();
+  }
+  // Gains the control rate can integrate.
+  checkIntegrable(root, "controller", "k_r", c.vic.gains.k_r, "b_r", c.vic.gains.b_r, c.rates.control);
+  if (c.avoidance == AvoidanceKind::TransposeJacobian)
+    checkIntegrable(root, "controller", "k_x", c.transpose_jacobian.k_x, "b_x", c.transpose_jacobian.b_x, c.rates.control);
+  if (c.nominal.kind == NominalTaskParams::Kind::CartesianImpedance) {
+    checkIntegrable(root, "nominal", "k_x", c.nominal.cartesian.k_x, "b_x", c.nominal.cartesian.b_x, c.rates.control);
+    checkIntegrable(root, "nominal", "k_w", c.nominal.cartesian.k_w, "b_w", c.nominal.cartesian.b_w, c.rates.control);
+  } else if (c.nominal.kind == NominalTaskParams::Kind::JointImpedance && c.nominal.joint.stiffness.size() > 0) {
+    checkIntegrable(root, "nominal", "stiffness", c.nominal.joint.stiffness.maxCoeff(), "damping", c.nominal.joint.damping.maxCoeff(),
+                    c.rates.control);
   }
   // Names the options refer to must exist (the risk space checks again, without lines).
   if (root.has("risk") && root["risk"].has("excluded")) {
@@ -824,11 +897,7 @@ SimulationConfig loadScenarioString(const std::string& yaml, const std::string& 
 }
 
 SimulationConfig loadScenario(const std::string& path, const ScenarioOverrides& overrides, const LiveSources& live) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "scenario", path, "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return loadScenarioString(ss.str(), path, fs::path(path).parent_path().string(), overrides, live);
+  return loadScenarioString(readInputFile(path, "scenario", kMaxDescriptionBytes), path, fs::path(path).parent_path().string(), overrides, live);
 }
 
 }  // namespace riskspace

@@ -280,6 +280,18 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
   if (!(c.duration > 0) || !std::isfinite(c.duration)) throw InputError(src, 0, "duration", formatNumber(c.duration), "must be positive");
   if (!(c.rates.control > 0 && c.rates.command > 0 && c.rates.sensing > 0 && c.rates.log > 0))
     throw InputError(src, 0, "rates", "", "all rates must be positive");
+  // Bounded work (docs/reliability.md; the scenario loader says the same with lines).
+  if (c.duration > kMaxDuration) throw InputError(src, 0, "duration", formatNumber(c.duration), "longer than the longest run, one day");
+  if (!(c.rates.control >= kMinControlRate && c.rates.control <= kMaxControlRate))
+    throw InputError(src, 0, "rates.control", formatNumber(c.rates.control), "outside 10 Hz to 1 MHz");
+  if (c.duration * c.rates.control > kMaxControlCycles || c.duration * c.rates.log > kMaxLogRows)
+    throw InputError(src, 0, "duration", formatNumber(c.duration),
+                     "more than the " + formatNumber(kMaxControlCycles) + " control cycles or " + formatNumber(kMaxLogRows) +
+                         " log rows a run may take");
+  if (c.duration * c.rates.control < 1)
+    throw InputError(src, 0, "duration", formatNumber(c.duration), "shorter than one control cycle");
+  if (c.rates.command > c.rates.control || c.rates.sensing > c.rates.control || c.rates.log > c.rates.control)
+    throw InputError(src, 0, "rates", "", "the command, sensing and log rates cannot exceed the control rate");
   if (!(c.metrics.from >= 0) || !(c.metrics.to >= c.metrics.from) || std::isnan(c.metrics.to))
     throw InputError(src, 0, "metrics", formatNumber(c.metrics.from) + " to " + formatNumber(c.metrics.to),
                      "the window must start at 0 s or later and not end before it starts");

@@ -199,7 +199,7 @@ std::string encodeSkeletonFrame(const SkeletonFrame& f) {
     joints[name] = {{"p", {p.x(), p.y(), p.z()}}, {"state", stateName(f.state[k])}};
   }
   j["joints"] = std::move(joints);
-  return j.dump();
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 FrameFault decodeSkeletonFrame(std::string_view message, SkeletonFrame& out, std::string* detail) {

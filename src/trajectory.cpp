@@ -1,6 +1,7 @@
 #include "riskspace/trajectory.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -16,6 +17,9 @@ Trajectory::Trajectory(std::vector<Eigen::VectorXd> points, std::vector<double> 
   const std::string src = "trajectory";
   if (blend == TrajectoryBlend::PeriodicSpline && !points.empty()) points.push_back(points.front());
   if (points.size() < 2) throw InputError(src, 0, "waypoints", std::to_string(points.size()), "at least 2 waypoints are needed");
+  if (points.size() > kMaxWaypoints + 1)
+    throw InputError(src, 0, "waypoints", std::to_string(points.size()),
+                     "more than the " + std::to_string(kMaxWaypoints) + " waypoints a trajectory may have (docs/reliability.md)");
   if (times.size() != points.size())
     throw InputError(src, 0, "times", std::to_string(times.size()),
                      "expected " + std::to_string(points.size()) + " times (one per waypoint" +
@@ -28,6 +32,10 @@ Trajectory::Trajectory(std::vector<Eigen::VectorXd> points, std::vector<double> 
     if (!points[i].allFinite()) throw InputError(src, 0, "waypoint " + std::to_string(i), "", "not finite");
     if (!std::isfinite(times[i]) || (i > 0 && !(times[i] > times[i - 1])))
       throw InputError(src, 0, "times[" + std::to_string(i) + "]", formatNumber(times[i]), "times must increase strictly");
+    if (i > 0 && times[i] - times[i - 1] < 0.999 * kMinWaypointInterval)  // (timed() spaces them by 1 ms at least)
+      throw InputError(src, 0, "times[" + std::to_string(i) + "]", formatNumber(times[i]),
+                       "less than 1 ms after the waypoint before (" + formatNumber(times[i - 1]) +
+                           " s): no robot follows waypoints closer in time");
   }
   times_ = times;
   const int segs = static_cast<int>(points.size()) - 1;
@@ -53,23 +61,31 @@ Trajectory::Trajectory(std::vector<Eigen::VectorXd> points, std::vector<double> 
   for (int s = 0; s < N; ++s) h[static_cast<size_t>(s)] = times_[static_cast<size_t>(s) + 1] - times_[static_cast<size_t>(s)];
   const bool periodic = blend == TrajectoryBlend::PeriodicSpline;
   const int unknowns = periodic ? N : N + 1;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  // A is tridiagonal (cyclic when periodic) and strictly diagonally dominant: a sparse LU solves it in time
+  // linear in the waypoints (a dense one took 108 s and 415 MB for 5 000).
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(3 * static_cast<size_t>(unknowns));
   Eigen::MatrixXd b = Eigen::MatrixXd::Zero(unknowns, dim_);
   auto delta = [&](int s) { return Eigen::VectorXd(points[static_cast<size_t>(s) + 1] - points[static_cast<size_t>(s)]); };
   for (int i = 0; i < unknowns; ++i) {
     if (!periodic && (i == 0 || i == N)) {
-      A(i, i) = 1.0;  // at rest at the ends
+      entries.emplace_back(i, i, 1.0);  // at rest at the ends
       continue;
     }
     const int prev = (i - 1 + N) % N;  // segment before knot i
     const int next = i % N;            // segment after knot i
     const double hp = h[static_cast<size_t>(prev)], hn = h[static_cast<size_t>(next)];
-    A(i, (i - 1 + unknowns) % unknowns) += 1.0 / hp;
-    A(i, i) += 2.0 * (1.0 / hp + 1.0 / hn);
-    A(i, (i + 1) % unknowns) += 1.0 / hn;
+    entries.emplace_back(i, (i - 1 + unknowns) % unknowns, 1.0 / hp);  // (duplicates add up: N = 2 periodic)
+    entries.emplace_back(i, i, 2.0 * (1.0 / hp + 1.0 / hn));
+    entries.emplace_back(i, (i + 1) % unknowns, 1.0 / hn);
     b.row(i) = (3.0 * (delta(prev) / (hp * hp) + delta(next) / (hn * hn))).transpose();
   }
-  const Eigen::MatrixXd v = A.fullPivLu().solve(b);
+  Eigen::SparseMatrix<double> A(unknowns, unknowns);
+  A.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  lu.compute(A);
+  if (lu.info() != Eigen::Success) throw InputError(src, 0, "times", "", "the spline's knot equations cannot be solved");
+  const Eigen::MatrixXd v = lu.solve(b);
   // Knot accelerations of that cubic spline (continuous at interior knots); zero at the ends of a path
   // that stops, so that holding there is continuous too. Each segment is then the quintic Hermite
   // interpolant of (p, v, a) at its ends: the cubic itself inside, C² through the ends.

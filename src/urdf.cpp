@@ -385,13 +385,7 @@ std::vector<CollisionBody> convertCollision(const urdf::Link& link, ModelBuilder
   return bodies;
 }
 
-std::string readFile(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, what, path, "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readFile(const std::string& path, const std::string& what) { return readInputFile(path, what, kMaxDescriptionBytes); }
 
 
 std::vector<std::string> splitColons(const std::string& text) {

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <regex>
 #include <sstream>
 
 #include "riskspace/errors.hpp"
@@ -110,6 +109,7 @@ void YamlField::requireSequence() const {
 
 std::string YamlField::asString() const {
   if (!node_.IsScalar()) fail("expected a string");
+  if (!isValidUtf8(node_.Scalar())) failValue(node_.Scalar(), "not valid UTF-8 text");
   return node_.Scalar();
 }
 
@@ -118,6 +118,9 @@ double YamlField::asDouble() const {
   double v = 0;
   if (!parseNumberExpression(node_.Scalar(), &v)) failValue(node_.Scalar(), "not a number");
   if (!std::isfinite(v)) failValue(node_.Scalar(), "not a finite number");
+  // No quantity riskspace reads comes near this (docs/reliability.md); beyond it, products of such values
+  // overflow to infinity inside the computation.
+  if (std::abs(v) > kMaxMagnitude) failValue(node_.Scalar(), "a magnitude above 1e9: no riskspace setting takes such a value");
   return v;
 }
 
@@ -196,17 +199,48 @@ bool parseNumberExpression(const std::string& text, double* value) {
       return true;
     }
   }
-  static const std::regex re(R"(^([+-]?)(\d*\.?\d+(?:[eE][+-]?\d+)?)?\*?pi(?:/(\d*\.?\d+))?$)");
-  std::smatch m;
-  if (!std::regex_match(s, m, re)) return false;
+  // An angle expression: [sign][factor][*]pi[/divisor], parsed by hand (std::regex recurses per
+  // character, and a long scalar overflowed the stack; std::stod threw on factors beyond the double range).
+  size_t i = 0;
+  bool negative = false;
+  if (i < s.size() && (s[i] == '+' || s[i] == '-')) negative = s[i++] == '-';
+  auto unsignedNumber = [&](double* out) {  // digits[.digits][e[+-]digits], or .digits...
+    const size_t start = i;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
+    if (i < s.size() && s[i] == '.') {
+      ++i;
+      while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
+    }
+    if (i == start || (i == start + 1 && s[start] == '.')) {
+      i = start;
+      return false;
+    }
+    if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+      size_t j = i + 1;
+      if (j < s.size() && (s[j] == '+' || s[j] == '-')) ++j;
+      const size_t digits = j;
+      while (j < s.size() && std::isdigit(static_cast<unsigned char>(s[j]))) ++j;
+      if (j > digits) i = j;
+    }
+    *out = std::strtod(s.substr(start, i - start).c_str(), nullptr);  // ±HUGE_VAL beyond the range
+    return true;
+  };
   double v = std::numbers::pi;
-  if (m[2].matched) v *= std::stod(m[2].str());
-  if (m[3].matched) {
-    const double den = std::stod(m[3].str());
-    if (den == 0) return false;
+  double factor = 1;
+  if (unsignedNumber(&factor)) {
+    v *= factor;
+    if (i < s.size() && s[i] == '*') ++i;
+  }
+  if (s.compare(i, 2, "pi") != 0) return false;
+  i += 2;
+  if (i < s.size() && s[i] == '/') {
+    ++i;
+    double den = 0;
+    if (!unsignedNumber(&den) || den == 0) return false;
     v /= den;
   }
-  if (m[1].str() == "-") v = -v;
+  if (i != s.size()) return false;
+  if (negative) v = -v;
   *value = v;
   return true;
 }

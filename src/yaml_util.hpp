@@ -10,6 +10,9 @@
 
 namespace riskspace::detail {
 
+/// The largest magnitude a number in a YAML input may have.
+inline constexpr double kMaxMagnitude = 1e9;
+
 /// A YAML node together with the file it came from and the dotted path of the field it is, so that
 /// every error can say where it is.
 class YamlField {

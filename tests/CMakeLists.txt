@@ -58,6 +58,8 @@ if(TARGET riskspace_cli)
   target_compile_definitions(cli_test PRIVATE RISKSPACE_CLI="$<TARGET_FILE:riskspace_cli>")
   riskspace_test(cli_run_test SOURCES cli_run_test.cpp LABELS "cli;sim" LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_run_test PRIVATE RISKSPACE_CLI="$<TARGET_FILE:riskspace_cli>")
+  riskspace_test(cli_reliability_test SOURCES cli_reliability_test.cpp LABELS "cli;reliability" LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(cli_reliability_test PRIVATE RISKSPACE_CLI="$<TARGET_FILE:riskspace_cli>")
 endif()
 
 # The package as users get it (tests/consumer/run_consumer.cmake): from the build tree and from one install

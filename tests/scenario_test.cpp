@@ -248,7 +248,7 @@ TEST(ScenarioErrors, MissingScenarioFile) {
     EXPECT_EQ(e.line(), 0);
     EXPECT_EQ(e.field(), "scenario");
     EXPECT_EQ(e.value(), path);
-    EXPECT_EQ(e.problem(), "cannot open file");
+    EXPECT_EQ(e.problem(), "cannot open the file: no such file");
   }
 }
 

@@ -271,7 +271,7 @@ void runInfo(const InfoOptions& opt) {
       j["link_poses"] = poses;
       j["flange_pose"] = poseJson(ws->links[static_cast<size_t>(model.flange())].pose);
     }
-    std::cout << j.dump(2) << "\n";
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else {
     printText(model, ws ? &q : nullptr, ws.get());
   }

@@ -294,7 +294,7 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   data["boundary_layer_intervals_s"] = intervals;
 
   if (!data_arg.empty()) {
-    std::ofstream(data_arg, std::ios::binary) << data.dump() << '\n';
+    std::ofstream(data_arg, std::ios::binary) << data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     std::printf("report data: %s\n", data_arg.c_str());
     if (!js || !css) return;
   }
@@ -303,7 +303,7 @@ void runReport(const std::string& dir_arg, const std::string& out_arg, const std
   if (!html) throw InputError(out.string(), 0, "-o", out.string(), "cannot write the report");
   html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>riskspace: " << htmlEscape(data["title"].get<std::string>())
        << "</title><style>" << css << "</style></head><body><div id=\"riskspace-report\"></div>"
-       << "<script id=\"riskspace-data\" type=\"application/json\">" << scriptSafe(data.dump()) << "</script><script>"
+       << "<script id=\"riskspace-data\" type=\"application/json\">" << scriptSafe(data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)) << "</script><script>"
        << js << "</script></body></html>\n";
   html.close();
   std::printf("report: %s (%.1f MB; %zu replay frames, %zu plot points)\n", out.string().c_str(),

@@ -25,13 +25,7 @@ namespace riskspace::cli {
 
 namespace fs = std::filesystem;
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "scenario", path, "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readText(const std::string& path) { return readInputFile(path, "scenario", kMaxDescriptionBytes); }
 
 // "key=value" into a pair; InputError naming the option otherwise.
 std::pair<std::string, std::string> splitSet(const std::string& s) {
@@ -162,7 +156,13 @@ void runOne(const RunOptions& o) {
   loadWarnings(config, o.strict);
   const std::string text = resolvedScenarioText(readText(o.scenario), o.scenario, overrides);
   ProgressBar writer(o.out, text, !o.quiet && isatty(STDERR_FILENO));
-  const SimulationSummary s = simulate(config, &writer);
+  SimulationSummary s;
+  try {
+    s = simulate(config, &writer);
+  } catch (...) {
+    writer.discard();  // no half-written run folder
+    throw;
+  }
   if (!o.quiet) printSummary(s, o.out);
   if (o.strict && s.safety_violations > 0)
     throw SafetyFailure(std::to_string(s.safety_violations) + " safety violation" + (s.safety_violations == 1 ? "" : "s") +
@@ -209,7 +209,13 @@ void runSweep(const SweepOptions& o) {
     const SimulationConfig config = loadScenario(o.scenario, grid[i]);
     if (i == 0) loadWarnings(config, false);  // the first point's warnings (riskspace run SCENARIO checks one point)
   }
-  fs::create_directories(o.out);
+  {
+    std::error_code ec;
+    if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
+      throw InputError(o.out, 0, "--output", o.out, "exists and is not a folder");
+    fs::create_directories(o.out, ec);
+    if (ec) throw InputError(o.out, 0, "--output", o.out, "cannot create the folder: " + ec.message());
+  }
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
   std::vector<SimulationSummary> results(grid.size());
   std::vector<std::string> errors(grid.size());
@@ -222,7 +228,12 @@ void runSweep(const SweepOptions& o) {
       try {
         const SimulationConfig config = loadScenario(o.scenario, grid[i]);
         RunWriter writer(o.out + "/" + name, resolvedScenarioText(text, o.scenario, grid[i]));
-        results[i] = simulate(config, &writer);
+        try {
+          results[i] = simulate(config, &writer);
+        } catch (...) {
+          writer.discard();
+          throw;
+        }
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }

@@ -4,8 +4,11 @@
 // status instead (see the controller headers).
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace riskspace {
 
@@ -36,6 +39,24 @@ class InputError : public Error {
   std::string value_;
   std::string problem_;
 };
+
+/// Largest input files riskspace reads (docs/reliability.md): robot descriptions (URDF, SRDF, DH tables,
+/// sidecars) and scenarios, recordings, and the files of a run folder.
+inline constexpr std::uintmax_t kMaxDescriptionBytes = 64ull << 20;   // 64 MiB
+inline constexpr std::uintmax_t kMaxRecordingBytes = 1ull << 30;      // 1 GiB
+inline constexpr std::uintmax_t kMaxRunFileBytes = 8ull << 30;        // 8 GiB
+
+/// The whole of an input file. InputError (naming `path` and `field`) when it does not exist, is not a
+/// regular file (a folder, a device such as /dev/zero, a FIFO: reading one may never end), is larger than
+/// `max_bytes`, or cannot be read.
+std::string readInputFile(const std::string& path, const std::string& field, std::uintmax_t max_bytes);
+
+/// Whether `text` is valid UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
+bool isValidUtf8(std::string_view text) noexcept;
+
+/// `text` as an error message shows it: bytes that are not printable UTF-8 as \xNN, cut after `max_chars`
+/// bytes with "..." appended.
+std::string printable(std::string_view text, std::size_t max_chars = 200);
 
 /// A network peer that cannot be reached, or a connection that broke (live runtime: docs/live.md). what()
 /// names the address and what happened.

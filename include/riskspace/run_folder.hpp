@@ -37,7 +37,8 @@ std::vector<std::string> pairsColumns();
 
 class RunWriter : public SimulationObserver {
  public:
-  /// Creates `dir` (and parents); InputError when it cannot. `scenario_text`: written as scenario.yaml.
+  /// Creates `dir` (and parents); InputError when it cannot (a file of that name, a name too long, no
+  /// permission). `scenario_text`: written as scenario.yaml.
   RunWriter(const std::string& dir, const std::string& scenario_text);
   ~RunWriter() override;
 
@@ -48,8 +49,13 @@ class RunWriter : public SimulationObserver {
 
   const std::string& dir() const { return dir_; }
 
+  /// For a run that failed before its end: removes the files this writer wrote, and the folder when it
+  /// created it and nothing else is in it, so that no half-written run folder is left.
+  void discard() noexcept;
+
  private:
   std::string dir_, scenario_text_;
+  bool created_ = false;
   std::ofstream ts_, pairs_;
   size_t bodies_ = 0;
   int dof_ = 0;

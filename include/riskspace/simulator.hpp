@@ -41,6 +41,15 @@ struct EnumNames<PlantKind> {
   static constexpr std::array<NamedValue<PlantKind>, 2> table{{{PlantKind::Kinematic, "kinematic"}, {PlantKind::MuJoCo, "mujoco"}}};
 };
 
+/// Bounds of a simulation (docs/reliability.md): the longest run, the control rates, the work a run may
+/// take (control cycles, log rows) and the largest length (radii, buffers) a scenario may give.
+inline constexpr double kMaxDuration = 86400.0;      ///< [s] one day
+inline constexpr double kMinControlRate = 10.0;      ///< [Hz]
+inline constexpr double kMaxControlRate = 1e6;       ///< [Hz]
+inline constexpr double kMaxControlCycles = 2e8;     ///< duration × control rate (2 h 47 min at 20 kHz)
+inline constexpr double kMaxLogRows = 2e6;           ///< duration × log rate (about 3.4 GB of timeseries.csv)
+inline constexpr double kMaxLength = 10.0;           ///< [m] radii, buffers, inflation
+
 struct Rates {
   double control = 20000.0;  ///< [Hz] controller and integration
   double command = 200.0;    ///< [Hz] position commands to the robot (kinematic plant)

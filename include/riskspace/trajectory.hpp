@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <vector>
 #include "riskspace/enum_names.hpp"
 
@@ -20,6 +21,10 @@ template <>
 struct EnumNames<TrajectoryBlend> {
   static constexpr std::array<NamedValue<TrajectoryBlend>, 3> table{{{TrajectoryBlend::RestToRest, "rest_to_rest"}, {TrajectoryBlend::Spline, "spline"}, {TrajectoryBlend::PeriodicSpline, "periodic_spline"}}};
 };
+
+/// The most waypoints a trajectory takes, and the least time between two (docs/reliability.md).
+inline constexpr std::size_t kMaxWaypoints = 100000;
+inline constexpr double kMinWaypointInterval = 1e-3;  ///< [s]
 
 class Trajectory {
  public:
