@@ -15,6 +15,7 @@ option(RISKSPACE_BUILD_BENCH "Build the benchmarks" ON)
 option(RISKSPACE_BUILD_APPS "Build the riskspace command line program" ON)
 option(RISKSPACE_BUILD_PYTHON "Build the Python module (when pybind11 and Python 3 with its headers are found)" ON)
 option(RISKSPACE_REQUIRE_PYTHON "Fail when the Python module cannot be built" OFF)
+option(RISKSPACE_FUZZ "Build the libFuzzer targets (fuzz/, docs/fuzzing.md; needs clang, scripts/fuzz sets it)" OFF)
 
 # Executables go to build/bin so the README and scripts can name them.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -56,6 +57,10 @@ if(RISKSPACE_BUILD_TESTS)
 endif()
 if(RISKSPACE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(RISKSPACE_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install and export -------------------------------------------------------------------
