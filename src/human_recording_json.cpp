@@ -47,6 +47,14 @@ json parseJson(const std::string& text, const std::string& source, int line_base
     const size_t colon = what.find("syntax error");
     throw InputError(source, line, "json", text.substr(0, std::min<size_t>(text.size(), 40)),
                      "not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon)));
+  } catch (const json::out_of_range& e) {
+    // A number beyond a double's range (1e400): nlohmann's error 406 names it in quotes.
+    const std::string what = e.what();
+    const size_t q0 = what.find('\''), q1 = what.rfind('\'');
+    const std::string number = q0 < q1 && q1 != std::string::npos ? what.substr(q0 + 1, q1 - q0 - 1) : "";
+    const size_t at = number.empty() ? std::string::npos : text.find(number);
+    const int line = line_base > 0 ? line_base : (at == std::string::npos ? 0 : lineOf(text, at));
+    throw InputError(source, line, "json", number, "a number too large for a double");
   }
 }
 

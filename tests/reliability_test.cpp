@@ -107,3 +107,23 @@ TEST(Reliability, AYamlKeyThatIsNotAPlainNameIsAnInputError) {
 
 }  // namespace
 }  // namespace riskspace
+
+namespace riskspace {
+namespace {
+
+TEST(Reliability, AJsonNumberBeyondADoubleIsAnInputError) {
+  // nlohmann's out_of_range (error 406) escaped the JSON recording readers: found by fuzz_recording_auto
+  // (tests/fuzz_regressions/).
+  const std::string mediapipe = "{\"timestamp_ms\": 1000, \"world_landmarks\": []}\n{\"timestamp_ms\": 1e400, \"world_landmarks\": []}\n";
+  std::string e = inputError([&] { readRecordingText(mediapipe, "pose.jsonl"); });
+  EXPECT_NE(e.find("pose.jsonl:2: json: a number too large for a double (value: '1e400')"), std::string::npos) << e;
+  RecordingOptions o;
+  o.format = RecordingFormat::OpenPoseJson;
+  o.frame_rate_hz = 30;
+  const std::string openpose = "{\"version\":1.3,\"people\":[{\"person_id\":[0],\n\"pose_keypoints_3d\":[-0.01e3088]}]}";
+  e = inputError([&] { readRecordingText(openpose, "op.json", o); });
+  EXPECT_NE(e.find("op.json:2: json: a number too large for a double (value: '-0.01e3088')"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace riskspace
