@@ -150,6 +150,29 @@ struct Reader {
   }
 };
 
+// A message nests 3 deep ({"joints": {"head": {"p": [...]}}}). nlohmann parses any depth, but prints a value
+// (shown()) recursively: a 20 KB message of '[' overflowed the stack (fuzz_skeleton_frame). Where the nesting
+// passes kMaxNesting (a byte offset), or npos; a linear scan, strings skipped.
+constexpr int kMaxNesting = 32;
+std::size_t tooDeep(std::string_view m) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const char c = m[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return std::string_view::npos;
+}
+
 // An integer as JSON Schema has it (a number with no fraction), within long.
 bool integerValue(const json& v, long& out) {
   if (v.is_number_unsigned()) {
@@ -204,6 +227,9 @@ std::string encodeSkeletonFrame(const SkeletonFrame& f) {
 
 FrameFault decodeSkeletonFrame(std::string_view message, SkeletonFrame& out, std::string* detail) {
   Reader r{detail};
+  if (const std::size_t at = tooDeep(message); at != std::string_view::npos)
+    return r.fail(FrameFault::Malformed, "message",
+                  "nested more than " + std::to_string(kMaxNesting) + " deep (at byte " + std::to_string(at) + ")", "");
   json j;
   try {
     j = json::parse(message.begin(), message.end());

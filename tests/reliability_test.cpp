@@ -127,3 +127,27 @@ TEST(Reliability, AJsonNumberBeyondADoubleIsAnInputError) {
 
 }  // namespace
 }  // namespace riskspace
+
+#include "riskspace/skeleton_stream.hpp"
+
+namespace riskspace {
+namespace {
+
+TEST(Reliability, ADeeplyNestedSkeletonFrameIsMalformed) {
+  // A 20 KB message of '[' overflowed the stack (SIGSEGV) when the decoder printed the value for its detail:
+  // fuzz_skeleton_frame (tests/fuzz_regressions/). Nested inside a field, the same.
+  for (const std::string& message :
+       {nested("[", "]", 100000), "{\"type\": \"riskspace.skeleton\", \"version\": 1, \"x\": " + nested("{\"a\":", "}", 50000) + "}"}) {
+    SkeletonFrame f;
+    std::string detail;
+    EXPECT_EQ(decodeSkeletonFrame(message, f, &detail), FrameFault::Malformed);
+    EXPECT_NE(detail.find("message: nested more than 32 deep (at byte "), std::string::npos) << detail;
+  }
+  // Brackets inside strings do not count: a frame with a 40-'[' string still reaches the usual checks.
+  SkeletonFrame f;
+  std::string detail;
+  EXPECT_EQ(decodeSkeletonFrame("{\"type\": \"" + std::string(40, '[') + "\", \"version\": 1}", f, &detail), FrameFault::WrongType);
+}
+
+}  // namespace
+}  // namespace riskspace
