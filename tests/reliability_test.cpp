@@ -120,7 +120,7 @@ TEST(Reliability, AJsonNumberBeyondADoubleIsAnInputError) {
   RecordingOptions o;
   o.format = RecordingFormat::OpenPoseJson;
   o.frame_rate_hz = 30;
-  const std::string openpose = "{\"version\":1.3,\"people\":[{\"person_id\":[0],\n\"pose_keypoints_3d\":[-0.01e3088]}]}";
+  const std::string openpose = "{\"version\":1.3,\"people\":[]}\n{\"version\":1.3,\"people\":[{\"person_id\":[0],\"pose_keypoints_3d\":[-0.01e3088]}]}\n";
   e = inputError([&] { readRecordingText(openpose, "op.json", o); });
   EXPECT_NE(e.find("op.json:2: json: a number too large for a double (value: '-0.01e3088')"), std::string::npos) << e;
 }
