@@ -808,7 +808,7 @@ TEST(SkeletonStream, HostileBytesOnTheWireAreCountedAndNothingBreaks) {
   EXPECT_EQ(c.accepted - start.accepted, valid);
   EXPECT_EQ(c.joints_dropped_by_jump, 1);
   EXPECT_TRUE(l.sub.running());
-  EXPECT_EQ(l.sub.lastFault().rfind("malformed: message: not JSON", 0), 0u) << l.sub.lastFault();  // the 100 kB one
+  EXPECT_EQ(l.sub.lastFault().rfind("malformed: message: nested more than 32 deep", 0), 0u) << l.sub.lastFault();  // the 100 kB one
   SkeletonFrame f;
   ASSERT_TRUE(l.sub.latest(f));
   expectSaneAccepted(f);
