@@ -121,9 +121,11 @@ endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${list_text}")
 
 # Unit tests that also run here, under AddressSanitizer and UndefinedBehaviorSanitizer (label sanitized): the
-# readers' and parsers' tests, fast enough for CI (scripts/sanitize runs the whole suite sanitized).
+# readers' and parsers' tests, fast enough for CI (scripts/sanitize runs the whole suite sanitized). Not the
+# tests with the allocation counter (ALLOC, e.g. skeleton_stream_test): its operator new runs before clang's
+# static ASan runtime is initialised ("CHECK failed: asan_posix.cpp ... tsd_key_inited").
 set(RISKSPACE_SANITIZED_TESTS reliability_test urdf_test dh_test scenario_test human_recording_test tracker_formats_test
-    skeleton_stream_test ur_protocol_test CACHE STRING "Tests built and run in the fuzz build (label sanitized)")
+    ur_protocol_test)
 if(RISKSPACE_BUILD_TESTS)
   foreach(t IN LISTS RISKSPACE_SANITIZED_TESTS)
     if(NOT TARGET ${t})
