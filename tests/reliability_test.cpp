@@ -107,3 +107,47 @@ TEST(Reliability, AYamlKeyThatIsNotAPlainNameIsAnInputError) {
 
 }  // namespace
 }  // namespace riskspace
+
+namespace riskspace {
+namespace {
+
+TEST(Reliability, AJsonNumberBeyondADoubleIsAnInputError) {
+  // nlohmann's out_of_range (error 406) escaped the JSON recording readers: found by fuzz_recording_auto
+  // (tests/fuzz_regressions/).
+  const std::string mediapipe = "{\"timestamp_ms\": 1000, \"world_landmarks\": []}\n{\"timestamp_ms\": 1e400, \"world_landmarks\": []}\n";
+  std::string e = inputError([&] { readRecordingText(mediapipe, "pose.jsonl"); });
+  EXPECT_NE(e.find("pose.jsonl:2: json: a number too large for a double (value: '1e400')"), std::string::npos) << e;
+  RecordingOptions o;
+  o.format = RecordingFormat::OpenPoseJson;
+  o.frame_rate_hz = 30;
+  const std::string openpose = "{\"version\":1.3,\"people\":[]}\n{\"version\":1.3,\"people\":[{\"person_id\":[0],\"pose_keypoints_3d\":[-0.01e3088]}]}\n";
+  e = inputError([&] { readRecordingText(openpose, "op.json", o); });
+  EXPECT_NE(e.find("op.json:2: json: a number too large for a double (value: '-0.01e3088')"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace riskspace
+
+#include "riskspace/skeleton_stream.hpp"
+
+namespace riskspace {
+namespace {
+
+TEST(Reliability, ADeeplyNestedSkeletonFrameIsMalformed) {
+  // A 20 KB message of '[' overflowed the stack (SIGSEGV) when the decoder printed the value for its detail:
+  // fuzz_skeleton_frame (tests/fuzz_regressions/). Nested inside a field, the same.
+  for (const std::string& message :
+       {nested("[", "]", 100000), "{\"type\": \"riskspace.skeleton\", \"version\": 1, \"x\": " + nested("{\"a\":", "}", 50000) + "}"}) {
+    SkeletonFrame f;
+    std::string detail;
+    EXPECT_EQ(decodeSkeletonFrame(message, f, &detail), FrameFault::Malformed);
+    EXPECT_NE(detail.find("message: nested more than 32 deep (at byte "), std::string::npos) << detail;
+  }
+  // Brackets inside strings do not count: a frame with a 40-'[' string still reaches the usual checks.
+  SkeletonFrame f;
+  std::string detail;
+  EXPECT_EQ(decodeSkeletonFrame("{\"type\": \"" + std::string(40, '[') + "\", \"version\": 1}", f, &detail), FrameFault::WrongType);
+}
+
+}  // namespace
+}  // namespace riskspace
