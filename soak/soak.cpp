@@ -119,6 +119,8 @@ struct Options {
   double band_near = 0.5, band_far = 1.3;  // [m] the people's centres from the robot's base (horizontal)
   bool faults = true;
   double rss_bound_mib = 4.0;
+  int only = -1;                  // >= 0: run this segment alone (its draw is the same as in the whole run)
+  std::vector<std::string> sets;  // KEY=VALUE scenario overrides for every segment
 };
 
 struct Person {
@@ -300,12 +302,13 @@ SegmentResult runSegment(int index, const std::vector<Source>& sources, const Op
   r.draw = drawSegment(rng, sources, o);
   const auto w0 = std::chrono::steady_clock::now();
   try {
-    const ScenarioOverrides set = {{"name", "soak_" + std::to_string(index)},
-                                   {"duration", formatNumber(o.segment)},
-                                   {"rates.control", formatNumber(o.rate)},
-                                   {"rates.log", formatNumber(o.log_rate)},
-                                   {"plant.type", o.plant},
-                                   {"environment", r.draw.environment}};
+    ScenarioOverrides set = {{"name", "soak_" + std::to_string(index)},
+                             {"duration", formatNumber(o.segment)},
+                             {"rates.control", formatNumber(o.rate)},
+                             {"rates.log", formatNumber(o.log_rate)},
+                             {"plant.type", o.plant},
+                             {"environment", r.draw.environment}};
+    for (const std::string& kv : o.sets) set.emplace_back(kv.substr(0, kv.find('=')), kv.substr(kv.find('=') + 1));
     SimulationConfig cfg = loadScenario(scenario.string(), set);
     cfg.record_pairs = false;
     for (size_t h = 0; h < cfg.humans.size(); ++h) {
@@ -355,6 +358,7 @@ json segmentJson(const SegmentResult& r) {
                       {"track_start_s", p.start_s}, {"track_end_s", p.end_s},
                       {"faults", {{"noise_m", p.noise}, {"dropouts", p.gaps}, {"jumps_1m", p.jumps}, {"freezes", p.freezes}, {"nan_joints", p.nan_joints}}}});
   return {{"segment", r.index},
+          {"environment", r.draw.environment},
           {"error", r.error.empty() ? json(nullptr) : json(r.error)},
           {"people", people},
           {"control_cycles", s.control_cycles},
@@ -422,6 +426,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-people", o.max_people, "people per segment: 1 to this")->check(CLI::Range(1, 3));
   app.add_flag("!--no-faults", o.faults, "inject no sensor faults (noise, dropouts, jumps, freezes, NaN joints)");
   app.add_option("--rss-bound", o.rss_bound_mib, "allowed growth of the resident memory over the second half [MiB]");
+  app.add_option("--only", o.only, "run segment N alone (the same draw as in the whole run: to reproduce it)")->check(CLI::NonNegativeNumber);
+  app.add_option("--set", o.sets, "KEY=VALUE: a scenario override for every segment (riskspace run's --set)")
+      ->check([](const std::string& kv) { return kv.find('=') == std::string::npos ? std::string("expected KEY=VALUE") : std::string(); });
   app.add_option("--out", o.out, "folder for soak.json");
   app.add_option("--data", o.data_dir, "the source tree (scenarios/, data/humans/); default: the one built from");
   try {
@@ -432,6 +439,11 @@ int main(int argc, char** argv) {
   const fs::path root = o.data_dir.empty() ? fs::path(RISKSPACE_SOURCE_DIR) : fs::path(o.data_dir);
   const fs::path scenario = root / "scenarios" / (o.robot == "panda" ? "openpose_table_panda.yaml" : "demo.yaml");
   const int segments = std::max(1, static_cast<int>(std::ceil(o.duration / o.segment - 1e-9)));
+  if (o.only >= segments) {
+    std::cerr << "error: --only " << o.only << ": the run has segments 0 to " << segments - 1 << "\n";
+    return 2;
+  }
+  const int first = o.only >= 0 ? o.only : 0, end = o.only >= 0 ? o.only + 1 : segments, count = end - first;
 
   std::vector<Source> sources;
   try {
@@ -440,24 +452,31 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   }
-  std::cout << "riskspace soak: " << segments << " segments of " << formatNumber(o.segment) << " s (" << formatNumber(segments * o.segment)
-            << " s simulated), robot " << o.robot << ", plant " << o.plant << ", control " << formatNumber(o.rate) << " Hz, seed " << o.seed
+  std::cout << "riskspace soak: " << (o.only >= 0 ? "segment " + std::to_string(o.only) + " of " : std::string()) << segments
+            << " segments of " << formatNumber(o.segment) << " s (" << formatNumber(count * o.segment) << " s simulated), robot " << o.robot << ", plant " << o.plant << ", control " << formatNumber(o.rate) << " Hz, seed " << o.seed
             << (o.faults ? ", sensor faults injected" : ", no sensor faults") << "\n";
   printHeader();
 
-  const long rss_first = residentKiB();
-  std::vector<json> rows;
+  // The per-segment rows go to DIR/segments.jsonl as they come (kept in memory they would be the growth
+  // measured); soak.json gathers them at the end.
+  std::ofstream rows_out;
+  if (!o.out.empty()) {
+    fs::create_directories(o.out);
+    rows_out.open(fs::path(o.out) / "segments.jsonl");
+  }
   std::vector<long> rss_after;
+  rss_after.reserve(static_cast<size_t>(count));
+  const long rss_first = residentKiB();
   long cycles = 0, nonok = 0, nan = 0, contacts = 0, violations = 0, stale = 0, appeared = 0, left = 0, errors = 0, rss_max = rss_first;
   long segments_in_buffer = 0;
   double min_d = kInf, deepest = 0, buffer_s = 0;
   std::array<long, kStatuses> statuses{};
   long faults[5] = {0, 0, 0, 0, 0};
   const auto w0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < segments; ++i) {
+  for (int i = first; i < end; ++i) {
     const SegmentResult r = runSegment(i, sources, o, scenario);
     printRow(r);
-    rows.push_back(segmentJson(r));
+    if (rows_out) rows_out << segmentJson(r).dump() << "\n" << std::flush;
     rss_after.push_back(r.rss_after_kib);
     rss_max = std::max(rss_max, r.obs.rss_max_kib);
     if (!r.error.empty()) {
@@ -490,12 +509,12 @@ int main(int argc, char** argv) {
 
   // Flat memory: the resident size after the last segment against that after the middle one (the first
   // segments warm the allocator and the caches up). Fewer than 3 segments: not measured.
-  const bool rss_measured = segments >= 3;
+  const bool rss_measured = o.only < 0 && segments >= 3;
   const size_t ref = rss_measured ? static_cast<size_t>(std::max(1, (segments - 1) / 2)) : 0;
   const long growth = rss_measured ? rss_after.back() - rss_after[ref] : 0;
   const bool rss_ok = !rss_measured || mib(growth) <= o.rss_bound_mib;
   const bool ok = nan == 0 && errors == 0 && rss_ok;
-  const double simulated = segments * o.segment;
+  const double simulated = count * o.segment;
 
   std::cout << "\nsimulated " << formatNumber(simulated) << " s in " << formatFixed(wall, 1) << " s wall ("
             << formatSignificant(simulated / wall, 3) << "x real time), " << cycles << " control cycles\n";
@@ -504,7 +523,7 @@ int main(int argc, char** argv) {
   std::cout << "logged statuses:";
   for (int k = 0; k < kStatuses; ++k) std::cout << " " << EnumNames<ControlStatus>::table[static_cast<size_t>(k)].name << " " << statuses[static_cast<size_t>(k)];
   std::cout << "\nleast distance robot-person " << formatSignificant(min_d, 4) << " m; time in the buffer " << formatSignificant(buffer_s, 4)
-            << " s (" << segments_in_buffer << " of " << segments << " segments); contacts " << contacts << " (deepest "
+            << " s (" << segments_in_buffer << " of " << count << " segments); contacts " << contacts << " (deepest "
             << formatSignificant(1000 * deepest, 3) << " mm); safety violations " << violations << "\n";
   std::cout << "people entered " << appeared << ", left " << left << "; injected: " << faults[0] << " dropouts, " << faults[1] << " 1 m jumps, "
             << faults[2] << " freezes, " << faults[3] << " NaN joints, noise on " << faults[4] << " people\n";
@@ -515,6 +534,10 @@ int main(int argc, char** argv) {
   std::cout << "\n" << (ok ? "PASS" : "FAIL") << "\n";
 
   if (!o.out.empty()) {
+    rows_out.close();
+    json rows = json::array();
+    std::ifstream in(fs::path(o.out) / "segments.jsonl");
+    for (std::string line; std::getline(in, line);) rows.push_back(json::parse(line));
     const json doc = {{"ok", ok},
                       {"seed", o.seed},
                       {"robot", o.robot},
@@ -543,7 +566,6 @@ int main(int argc, char** argv) {
                                {"reference_segment", rss_measured ? json(ref) : json(nullptr)}, {"growth_kib", growth},
                                {"bound_kib", o.rss_bound_mib * 1024}, {"ok", rss_ok}}},
                       {"segments", rows}};
-    fs::create_directories(o.out);
     std::ofstream(fs::path(o.out) / "soak.json") << doc.dump(1) << "\n";
     std::cout << "results: " << (fs::path(o.out) / "soak.json").string() << "\n";
   }
