@@ -32,7 +32,10 @@ void householder(Eigen::MatrixXd& A, int rows, int cols, Eigen::VectorXd& beta, 
     const double tail2 = tail > 0 ? A.col(j).segment(j + 1, tail).squaredNorm() : 0.0;
     const double norm2 = x0 * x0 + tail2;
     const double norm = std::sqrt(norm2);
-    if (norm == 0.0) {
+    // A column of norm below 1e-150 is taken as zero (no reflection; R keeps it, its tail is dropped: an
+    // error below 1e-150): for such columns vᵀv is subnormal or underflows, and 2 / vᵀv overflows to inf,
+    // which made U and the law's command NaN.
+    if (!(norm2 >= 1e-300)) {
       beta[j] = 0.0;
       head[j] = 0.0;
       continue;

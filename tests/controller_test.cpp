@@ -60,6 +60,36 @@ TEST(ThinSvd, MatchesADenseSvdOnTallWideAndDeficientMatrices) {
   EXPECT_LT(max_sv, 1e-12);
 }
 
+// A column whose entries are so small that their squares are subnormal (a Jacobian column of a joint that
+// moves no active pair's point, up to rounding: 1e-18 and smaller after the other columns' reflections):
+// its Householder reflector's 2 / vᵀv overflowed to inf and made U non-finite, and the law's command NaN
+// (found by the soak test, docs/soak.md; the cycle then braked, status numerical_failure).
+TEST(ThinSvd, StaysFiniteOnAColumnOfSubnormalSquares) {
+  for (const double tiny : {1e-155, 1e-158, 1e-160, 3e-162}) {
+    for (const int m : {10, 3}) {  // tall (QR of J) and wide (QR of Jᵀ)
+      RowMatrix J = RowMatrix::Zero(10, 6);
+      J(0, 0) = -7.4e-5, J(1, 0) = -1.9e-4, J(3, 0) = 5.4e-3, J(6, 0) = -3.2e-2, J(6, 1) = 3.9e-2;
+      J(2, 3) = 1.1e-2, J(1, 4) = 1.0e-2, J(m - 1, 5) = 0.02;
+      J(0, 2) = tiny;  // the column (tall) or row entry (wide) with subnormal squares
+      J(2, 2) = 0.5 * tiny;
+      ThinSvd svd(10, 6);
+      svd.compute(J, m);
+      const int k = svd.rank();
+      MatrixXd U(m, k);
+      svd.U(U);
+      ASSERT_TRUE(U.allFinite()) << "tiny " << tiny << " m " << m << "\n" << U;
+      ASSERT_TRUE(svd.V().allFinite()) << "tiny " << tiny << " m " << m;
+      ASSERT_TRUE(svd.singularValues().allFinite()) << "tiny " << tiny << " m " << m;
+      const MatrixXd rec = U * svd.singularValues().asDiagonal() * svd.V().transpose();
+      EXPECT_LT((rec - MatrixXd(J.topRows(m))).cwiseAbs().maxCoeff(), 1e-15) << "tiny " << tiny << " m " << m;
+      const VectorXd y = VectorXd::Ones(10);
+      VectorXd uty(6);
+      svd.applyUt(y, uty);
+      EXPECT_TRUE(uty.head(k).allFinite()) << "tiny " << tiny << " m " << m;
+    }
+  }
+}
+
 // ---- a robot, a few obstacles --------------------------------------------------------------------------
 
 struct Rig {
