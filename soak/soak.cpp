@@ -173,12 +173,15 @@ Draw drawSegment(std::mt19937_64& rng, const std::vector<Source>& sources, const
     const Vector3d target(p.distance * std::cos(p.bearing), p.distance * std::sin(p.bearing), 0.0);
     const Vector3d c = Eigen::AngleAxisd(p.yaw, Vector3d::UnitZ()) * s.centre;
     const Vector3d xyz(target.x() - c.x(), target.y() - c.y(), s.z);
-    if (o.faults) {
-      p.noise = uniform(rng, 0.0, 0.01);
-      p.gaps = uniformInt(rng, 0, 3);
-      p.jumps = uniformInt(rng, 0, 2);
-      p.freezes = uniformInt(rng, 0, 1);
-      p.nan_joints = uniformInt(rng, 0, 2);
+    // Drawn whether or not they are injected, so that --no-faults keeps the same people.
+    p.noise = uniform(rng, 0.0, 0.01);
+    p.gaps = uniformInt(rng, 0, 3);
+    p.jumps = uniformInt(rng, 0, 2);
+    p.freezes = uniformInt(rng, 0, 1);
+    p.nan_joints = uniformInt(rng, 0, 2);
+    if (!o.faults) {
+      p.noise = 0;
+      p.gaps = p.jumps = p.freezes = p.nan_joints = 0;
     }
     env << (i ? ", " : "") << "{name: " << p.name << ", human: {file: ../data/humans/" << s.file << ", format: " << s.format;
     if (s.frame_rate > 0) env << ", frame_rate: " << formatNumber(s.frame_rate);
@@ -254,6 +257,7 @@ class SoakObserver : public SimulationObserver {
   std::array<long, kStatuses> statuses{};
   long appeared = 0, left = 0;
   long rss_max_kib = 0;
+  std::vector<std::pair<double, ControlStatus>> nonok_samples;  // the first 20 logged samples with a status not ok
 
   void onStart(const SimulationConfig& c, const RiskSpace&) override {
     people_.clear();
@@ -264,6 +268,7 @@ class SoakObserver : public SimulationObserver {
     ++samples;
     if (!s.q.allFinite() || !s.qd.allFinite() || !s.qdd.allFinite()) ++nonfinite_samples;
     ++statuses[static_cast<size_t>(s.status)];
+    if (s.status != ControlStatus::Ok && nonok_samples.size() < 20) nonok_samples.emplace_back(s.t, s.status);
     // A person is there when any of its segments is (the truth); one there at t = 0 did not enter.
     for (size_t h = 0; h < people_.size(); ++h) {
       bool v = false;
@@ -348,6 +353,12 @@ json statusesJson(const std::array<long, kStatuses>& counts) {
   return out;
 }
 
+json nonokJson(const std::vector<std::pair<double, ControlStatus>>& v) {
+  json out = json::array();
+  for (const auto& [t, st] : v) out.push_back({{"t", t}, {"status", enumName(st)}});
+  return out;
+}
+
 json segmentJson(const SegmentResult& r) {
   const SimulationSummary& s = r.summary;
   json people = json::array();
@@ -366,6 +377,7 @@ json segmentJson(const SegmentResult& r) {
           {"nonfinite_logged_samples", r.obs.nonfinite_samples},
           {"logged_samples", r.obs.samples},
           {"logged_statuses", statusesJson(r.obs.statuses)},
+          {"nonok_logged", nonokJson(r.obs.nonok_samples)},
           {"min_distance_m", orNull(s.min_distance_m)},
           {"min_distance_time_s", s.min_distance_time_s},
           {"time_in_buffer_s", s.time_in_buffer_s},
