@@ -7,8 +7,8 @@
 // non-finite, that nothing throws, and that the resident memory stays flat, and reports the distances,
 // contacts and statuses. A table on stdout; with --out DIR, DIR/soak.json.
 //
-// Exit status: 0 all checks passed, 1 a check failed (a non-finite command or state, an exception, memory
-// growth beyond the bound), 2 bad arguments.
+// Exit status: 0 all checks passed, 1 a check failed (a non-finite command or state, a cycle braked on a
+// status other than ok, an exception, memory growth beyond the bound), 2 bad arguments.
 #include <CLI/CLI.hpp>
 #include <malloc.h>
 
@@ -525,7 +525,9 @@ int main(int argc, char** argv) {
   const size_t ref = rss_measured ? static_cast<size_t>(std::max(1, (segments - 1) / 2)) : 0;
   const long growth = rss_measured ? rss_after.back() - rss_after[ref] : 0;
   const bool rss_ok = !rss_measured || mib(growth) <= o.rss_bound_mib;
-  const bool ok = nan == 0 && errors == 0 && rss_ok;
+  // A status other than ok: the injected faults are all ones the sensing model absorbs (hidden joints,
+  // stale data), so it is the risk space's or the law's own failure, caught by the safe command.
+  const bool ok = nan == 0 && errors == 0 && nonok == 0 && rss_ok;
   const double simulated = count * o.segment;
 
   std::cout << "\nsimulated " << formatNumber(simulated) << " s in " << formatFixed(wall, 1) << " s wall ("

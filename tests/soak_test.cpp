@@ -74,6 +74,10 @@ TEST_F(Soak, NoNonFiniteCommandOrState) {
   ASSERT_NE(doc_, nullptr);
   EXPECT_EQ(doc()["nonfinite"].get<long>(), 0);
   for (const auto& s : doc()["segments"]) EXPECT_EQ(s["nonfinite_logged_samples"].get<long>(), 0);
+  // Nor a cycle braked on a status other than ok (a NaN of the law's, caught by the safe command): the
+  // injected faults are all absorbed by the sensing model (hidden joints, stale data).
+  EXPECT_EQ(doc()["nonok_cycles"].get<long>(), 0);
+  for (const auto& s : doc()["segments"]) EXPECT_EQ(s["nonok_cycles"].get<long>(), 0);
 }
 
 // The resident memory after the last segment is within the bound of that after the middle one (the third).
