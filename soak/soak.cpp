@@ -385,6 +385,8 @@ json segmentJson(const SegmentResult& r) {
           {"environment_contact_s", s.environment_contact.time_s},
           {"deepest_contact_m", s.environment_contact.worst},
           {"self_contacts", s.self_contact.events},
+          {"deepest_self_contact_m", s.self_contact.worst},
+          {"min_self_distance_m", orNull(s.min_self_distance_m)},
           {"joint_limit_violations", s.joint_limit.events},
           {"safety_violations", s.safety_violations},
           {"stale_cycles", s.stale_cycles},
