@@ -53,6 +53,20 @@ bool isValidUtf8(std::string_view text) noexcept {
   return true;
 }
 
+void requireUtf8Text(std::string_view text, const std::string& source) {
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t n = utf8Length(text, i);
+    if (n == 0) {
+      int line = 1;
+      for (std::size_t k = 0; k < i; ++k) line += text[k] == '\n';
+      const std::size_t from = i >= 8 ? i - 8 : 0;
+      throw InputError(source, line, "text", printable(text.substr(from, 24), 60),
+                       "not valid UTF-8 (byte " + std::to_string(i) + "); riskspace reads UTF-8 text (convert it, e.g. iconv -f latin1 -t utf-8)");
+    }
+    i += n;
+  }
+}
+
 std::string printable(std::string_view text, std::size_t max_chars) {
   std::string out;
   for (std::size_t i = 0; i < text.size();) {

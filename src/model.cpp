@@ -179,6 +179,9 @@ void checkShape(const std::string& source, int line, const std::string& link,
 Model ModelBuilder::build() const {
   const std::string& src = source_;
   if (links_.empty()) throw InputError(src, 0, "robot", name_, "the model has no links");
+  if (links_.size() > kMaxLinks)
+    throw InputError(src, lines_[kMaxLinks], "robot", std::to_string(links_.size()) + " links",
+                     "more than the " + std::to_string(kMaxLinks) + " links a model may have (docs/reliability.md)");
 
   // Names and the root.
   std::map<std::string, size_t> by_name;

@@ -371,10 +371,34 @@ struct MujocoPlant::Impl {
 
 bool haveMujoco() { return true; }
 
+namespace {
+// MuJoCo's warnings are counted per mjData (warningCount); its default handler would print each kind's
+// first occurrence to stdout, even under `riskspace run -q`, and with parallel sweeps interleaved.
+void quietWarning(const char*) {}
+}  // namespace
+
+long MujocoPlant::warningCount() const {
+  long n = 0;
+  for (int k = 0; k < mjNWARNING; ++k) n += impl_->d->warning[k].number;
+  return n;
+}
+
+std::string MujocoPlant::warningText() const {
+  static const char* names[mjNWARNING] = {"inertia too small", "contact buffer full", "constraint buffer full",
+                                          "VGEOM buffer full", "bad QPOS", "bad QVEL", "unstable simulation (bad QACC)",
+                                          "bad CTRL"};
+  std::string out;
+  for (int k = 0; k < mjNWARNING; ++k)
+    if (impl_->d->warning[k].number > 0)
+      out += (out.empty() ? "" : ", ") + std::string(names[k]) + ": " + std::to_string(impl_->d->warning[k].number);
+  return out;
+}
+
 MujocoPlant::MujocoPlant(const Model& model, const std::string& urdf_text, const std::string& urdf_source,
                          const Scene& scene, double timestep)
     : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
+  mju_user_warning = quietWarning;
   if (!(std::isfinite(timestep) && timestep > 0))
     throw InputError(urdf_source, 0, "timestep", num(timestep), "must be positive and finite");
 
@@ -673,6 +697,8 @@ int MujocoPlant::robotEnvironmentContacts() const { return 0; }
 double MujocoPlant::deepestContact() const { return 0.0; }
 Eigen::Isometry3d MujocoPlant::linkPose(int) const { return Eigen::Isometry3d::Identity(); }
 double MujocoPlant::time() const { return 0.0; }
+long MujocoPlant::warningCount() const { return 0; }
+std::string MujocoPlant::warningText() const { return ""; }
 
 }  // namespace riskspace
 

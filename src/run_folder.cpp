@@ -528,6 +528,8 @@ SimulationSummary readSummary(const fs::path& p) {
     s.task_delay_s = f.num(n, "task_delay_s");
   }
   s.mujoco_contact_cycles = f.whole(r, "mujoco_contact_cycles");
+  s.mujoco_warnings = f.has(r, "mujoco_warnings") ? f.whole(r, "mujoco_warnings") : 0;  // (older run folders have none)
+  if (f.has(r, "mujoco_warning_text")) s.mujoco_warning_text = f.str(r, "mujoco_warning_text");
   s.torque_saturated_cycles = f.whole(r, "torque_saturated_cycles");
   s.max_joint_torque_nm = f.num(r, "max_joint_torque_nm", std::numeric_limits<double>::quiet_NaN());  // null: no torques
   s.max_torque_ratio = f.num(r, "max_torque_ratio", std::numeric_limits<double>::quiet_NaN());
@@ -816,6 +818,8 @@ std::string summaryJson(const SimulationSummary& s) {
               {"task_stopped_s", s.task_stopped_s},
               {"task_delay_s", s.task_delay_s}};
   j["mujoco_contact_cycles"] = s.mujoco_contact_cycles;
+  j["mujoco_warnings"] = s.mujoco_warnings;
+  j["mujoco_warning_text"] = s.mujoco_warning_text;
   j["torque_saturated_cycles"] = s.torque_saturated_cycles;
   j["max_joint_torque_nm"] = number(s.max_joint_torque_nm);
   j["max_torque_ratio"] = number(s.max_torque_ratio);

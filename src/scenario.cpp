@@ -101,6 +101,7 @@ void applyLiveSources(YAML::Node root, const LiveSources& live, const std::strin
 YAML::Node parseDocument(const std::string& yaml, const std::string& source, const ScenarioOverrides& overrides,
                          const LiveSources& live = {}) {
   YAML::Node root;
+  requireUtf8Text(yaml, source);
   try {
     root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
@@ -760,7 +761,7 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
     for (int d = 0; d < c.model.dof(); ++d)
       if (std::abs(c.qd0[d]) > c.model.velocityLimits()[d])
         in["qd"].failValue(number(c.qd0[d]), "joint " + c.model.dofNames()[static_cast<size_t>(d)] + " starts faster than its velocity limit (" +
-                                                 number(c.model.velocityLimits()[d]) + " rad/s)");
+                                                 formatSignificant(c.model.velocityLimits()[d]) + " rad/s)");
   }
   c.duration = positiveAtMost(root["duration"], kMaxDuration, "s");
   if (root.has("rates")) c.rates = rates(root["rates"]);
@@ -873,7 +874,7 @@ InputError attributed(const InputError& e, const std::string& source, const Scen
       const std::string path = overrideFieldPath(it->first);
       const std::string& f = e.field();
       if (f == path || f.rfind(path + ".", 0) == 0 || f.rfind(path + "[", 0) == 0)
-        return InputError(source, 0, f, e.value(), e.problem() + " (from --set " + it->first + "=" + it->second + ")");
+        return InputError(source, 0, f, e.value(), e.problem() + " (from --set " + printable(it->first) + "=" + printable(it->second) + ")");
     }
   return e;
 }

@@ -505,6 +505,10 @@ SimulationSummary simulate(const SimulationConfig& c, SimulationObserver* obs) {
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   sum.realtime_factor = sum.wall_time_s > 0 ? c.duration / sum.wall_time_s : 0.0;
   if (!std::isfinite(sum.min_distance_m)) sum.min_distance_m = std::numeric_limits<double>::infinity();
+  if (mj) {
+    sum.mujoco_warnings = mj->warningCount();
+    sum.mujoco_warning_text = mj->warningText();
+  }
   if (obs) obs->onFinish(sum);
   return sum;
 }

@@ -1,5 +1,6 @@
 #include "riskspace/urdf.hpp"
 
+#include <cctype>
 #include <console_bridge/console.h>
 #include <tinyxml.h>
 
@@ -220,6 +221,18 @@ class XmlChecker {
 // and declarations are skipped; quoted attribute values may hold '>'.
 constexpr int kMaxXmlDepth = 100;
 
+// More <link> elements than a model may have: refused before urdfdom builds them all.
+void checkLinkCount(const std::string& xml, const std::string& source) {
+  std::size_t count = 0;
+  int line = 1;
+  for (std::size_t i = 0; i < xml.size(); ++i) {
+    if (xml[i] == '\n') ++line;
+    if (xml[i] == '<' && xml.compare(i + 1, 4, "link") == 0 && i + 5 < xml.size() &&
+        (std::isspace(static_cast<unsigned char>(xml[i + 5])) || xml[i + 5] == '>' || xml[i + 5] == '/') && ++count > kMaxLinks)
+      throw InputError(source, line, "link", "", "more than the " + std::to_string(kMaxLinks) + " links a model may have (docs/reliability.md)");
+  }
+}
+
 void checkXmlNesting(const std::string& xml, const std::string& source) {
   int depth = 0, line = 1;
   const size_t n = xml.size();
@@ -284,7 +297,9 @@ urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& xml, const std
   console_bridge::useOutputHandler(&capture);
   urdf::ModelInterfaceSharedPtr model;
   std::string exception;
+  requireUtf8Text(xml, source);
   checkXmlNesting(xml, source);
+  checkLinkCount(xml, source);
   try {
     model = urdf::parseURDF(xml);
   } catch (const std::exception& e) {
@@ -465,6 +480,7 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir, 
 
 std::vector<Model::DisabledPair> loadSrdfDisabledPairs(const std::string& path, const std::vector<std::string>& link_names) {
   const std::string xml = readFile(path, "srdf");
+  requireUtf8Text(xml, path);
   checkXmlNesting(xml, path);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
@@ -513,6 +529,7 @@ Model loadUrdfString(const std::string& xml, const std::string& source, const st
 Model loadUrdfString(const std::string& xml, const std::string& source, const std::optional<std::string>& sidecar_yaml,
                      const std::string& sidecar_source, const UrdfOptions& options) {
   namespace fs = std::filesystem;
+  requireUtf8Text(xml, source);
   checkXmlNesting(xml, source);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());

@@ -36,6 +36,7 @@ size_t editDistance(const std::string& a, const std::string& b) {
 }  // namespace
 
 YamlField YamlField::parse(const std::string& text, const std::string& source) {
+  requireUtf8Text(text, source);
   try {
     return YamlField(source, YAML::Load(text), "");
   } catch (const YAML::Exception& e) {

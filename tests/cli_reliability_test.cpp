@@ -86,8 +86,17 @@ TEST_F(CliReliability, TextThatIsNotUtf8IsAnInputError) {
   const CliRun r = run("run " + file + " -q -o " + path("out"));
   fs::remove(file);
   EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_NE(r.out.find("name: not valid UTF-8 text (value: 'd\\xff\\xfe')"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(": text: not valid UTF-8 (byte "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("name: \"d\\xff\\xfe\""), std::string::npos) << r.out;  // the bytes shown escaped
   EXPECT_FALSE(fs::exists(path("out")));
+  // The same bytes from the command line.
+  expectRefused("--set \"name=d$(printf '\\377')\"", "name: not valid UTF-8 text (from --set name=d\\xff) (value: 'd\\xff')");
+  // And in a URDF (a link's name): refused before the XML parser, with the line.
+  const std::string urdf = path("bad.urdf");
+  std::ofstream(urdf, std::ios::binary) << "<robot name=\"r\">\n  <link name=\"\xff\"/>\n</robot>\n";
+  const CliRun u = run("info " + urdf);
+  EXPECT_EQ(u.status, 2) << u.out;
+  EXPECT_NE(u.out.find(urdf + ":2: text: not valid UTF-8"), std::string::npos) << u.out;
 }
 
 TEST_F(CliReliability, SpecialFilesAreRefusedInsteadOfReadForever) {

@@ -517,5 +517,22 @@ TEST(BuiltinLimits, AccelerationLimitsAreWithinTheTorques) {
   }
 }
 
+TEST(MujocoWarnings, AnUnstableStepIsCountedNotPrinted) {
+  // A torque no motor gives makes MuJoCo's acceleration blow up: it warns (bad QACC) and resets its state.
+  // The warning is counted on the plant (and from there in summary.json), and nothing goes to stdout.
+  const Model model = loadBuiltinRobot("ur5e");
+  MujocoPlant plant(model, urdfOf("ur5e"), "ur5e.urdf", Scene{}, 1e-3);
+  plant.setState(model.home(), Eigen::VectorXd::Zero(model.dof()));
+  EXPECT_EQ(plant.warningCount(), 0);
+  EXPECT_EQ(plant.warningText(), "");
+  testing::internal::CaptureStdout();
+  plant.step(Eigen::VectorXd::Constant(model.dof(), 1e300));
+  plant.step(Eigen::VectorXd::Constant(model.dof(), 1e300));
+  const std::string printed = testing::internal::GetCapturedStdout();
+  EXPECT_GE(plant.warningCount(), 1);
+  EXPECT_NE(plant.warningText().find("unstable simulation (bad QACC)"), std::string::npos) << plant.warningText();
+  EXPECT_EQ(printed, "");
+}
+
 }  // namespace
 }  // namespace riskspace

@@ -11,6 +11,7 @@
 #include "riskspace/errors.hpp"
 #include "riskspace/human_recording.hpp"
 #include "riskspace/robots.hpp"
+#include "riskspace/trajectory.hpp"
 #include "riskspace/urdf.hpp"
 
 namespace riskspace {
@@ -147,6 +148,81 @@ TEST(Reliability, ADeeplyNestedSkeletonFrameIsMalformed) {
   SkeletonFrame f;
   std::string detail;
   EXPECT_EQ(decodeSkeletonFrame("{\"type\": \"" + std::string(40, '[') + "\", \"version\": 1}", f, &detail), FrameFault::WrongType);
+}
+
+// A chain of `links` links and revolute joints.
+std::string chainUrdf(int links) {
+  std::string xml = "<robot name=\"chain\">\n<link name=\"l0\"/>\n";
+  for (int i = 1; i < links; ++i)
+    xml += "<link name=\"l" + std::to_string(i) + "\"><collision><geometry><sphere radius=\"0.01\"/></geometry></collision></link>\n<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"l" +
+           std::to_string(i - 1) + "\"/><child link=\"l" + std::to_string(i) +
+           "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n";
+  return xml + "</robot>\n";
+}
+
+TEST(Reliability, AUrdfWithMoreLinksThanTheBoundIsRefusedBeforeParsing) {
+  // 100 000 links never finished loading (quadratic work); the bound is 1 024, checked on the text. The
+  // 1 025th <link> is on line 2 + 2·1 024.
+  const std::string e = inputError([&] { loadUrdfString(chainUrdf(100000), "many.urdf"); });
+  EXPECT_NE(e.find("many.urdf:2049: link: more than the 1024 links a model may have"), std::string::npos) << e;
+  // At the bound it loads.
+  EXPECT_EQ(loadUrdfString(chainUrdf(static_cast<int>(kMaxLinks)), "ok.urdf").numLinks(), static_cast<int>(kMaxLinks));
+}
+
+TEST(Reliability, ALongTrajectoryIsSolvedAndPassesThroughItsWaypoints) {
+  // 20 000 waypoints (a dense solve of the knot equations would need 3.2 GB); the spline still passes
+  // through every waypoint at its time with a continuous velocity.
+  const int n = 20000;
+  std::vector<Eigen::VectorXd> points;
+  std::vector<double> times;
+  for (int i = 0; i < n; ++i) {
+    points.push_back(Eigen::Vector2d(std::sin(0.01 * i), std::cos(0.013 * i)));
+    times.push_back(0.01 * i);
+  }
+  for (const TrajectoryBlend blend : {TrajectoryBlend::Spline, TrajectoryBlend::PeriodicSpline}) {
+    std::vector<double> tt = times;
+    if (blend == TrajectoryBlend::PeriodicSpline) tt.push_back(0.01 * n);  // the loop's return
+    const Trajectory t(points, tt, blend);
+    Eigen::VectorXd p(2), v(2), a(2), p2(2), v2(2), a2(2);
+    double worst = 0, jump = 0;
+    for (int i = 1; i + 1 < n; i += 97) {
+      t.sample(times[static_cast<size_t>(i)], p, v, a);
+      worst = std::max(worst, (p - points[static_cast<size_t>(i)]).cwiseAbs().maxCoeff());
+      t.sample(times[static_cast<size_t>(i)] - 1e-12, p2, v2, a2);
+      jump = std::max(jump, (v - v2).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(worst, 1e-12);
+    EXPECT_LT(jump, 1e-6);
+  }
+  // Waypoints closer than 1 ms in time are refused (10⁻³⁰⁰ apart made every command non-finite).
+  const std::string e = inputError([&] { Trajectory({points[0], points[1]}, {0.0, 1e-300}, TrajectoryBlend::Spline); });
+  EXPECT_NE(e.find("times[1]: less than 1 ms after the waypoint before"), std::string::npos) << e;
+}
+
+TEST(Reliability, InputFilesMustBeRegularFilesWithinTheirSizeBound) {
+  std::string e = inputError([] { readInputFile("/dev/zero", "file", kMaxRecordingBytes); });
+  EXPECT_NE(e.find("/dev/zero: file: is not a regular file"), std::string::npos) << e;
+  const fs::path dir = fs::temp_directory_path();
+  e = inputError([&] { readInputFile(dir.string(), "scenario", kMaxDescriptionBytes); });
+  EXPECT_NE(e.find("is a folder, not a file"), std::string::npos) << e;
+  const fs::path p = dir / ("riskspace_size_" + std::to_string(::getpid()) + ".txt");
+  std::ofstream(p) << std::string(100, 'x');
+  EXPECT_EQ(readInputFile(p.string(), "file", 100).size(), 100u);
+  e = inputError([&] { readInputFile(p.string(), "file", 99); });
+  EXPECT_NE(e.find("the file has 100 bytes, more than the 99 riskspace reads for it"), std::string::npos) << e;
+  fs::remove(p);
+}
+
+TEST(Reliability, ErrorMessagesShowBytesThatAreNotPrintableUtf8Escaped) {
+  EXPECT_TRUE(isValidUtf8("plain ascii, ä, 日本"));
+  EXPECT_FALSE(isValidUtf8("\xff"));
+  EXPECT_FALSE(isValidUtf8("\xc0\xaf"));          // overlong '/'
+  EXPECT_FALSE(isValidUtf8("\xed\xa0\x80"));      // a surrogate
+  EXPECT_FALSE(isValidUtf8("\xf4\x90\x80\x80"));  // above U+10FFFF
+  EXPECT_EQ(printable("a\xff" "b\nä"), "a\\xffb\\x0aä");
+  EXPECT_EQ(printable(std::string(300, 'x'), 10), std::string(10, 'x') + "...");
+  const std::string e = inputError([] { requireUtf8Text("line one\nname: \"d\xff\"\n", "bad.yaml"); });
+  EXPECT_NE(e.find("bad.yaml:2: text: not valid UTF-8 (byte 17)"), std::string::npos) << e;
 }
 
 }  // namespace

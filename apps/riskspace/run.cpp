@@ -164,6 +164,10 @@ void runOne(const RunOptions& o) {
     throw;
   }
   if (!o.quiet) printSummary(s, o.out);
+  if (s.mujoco_warnings > 0)  // printed under -q too: the run is not what it claims to be
+    std::fprintf(stderr, "warning: MuJoCo warned %ld time%s (%s); after a bad acceleration it resets its state, so the run is not "
+                         "physical from the first warning on (summary.json mujoco_warnings)\n",
+                 s.mujoco_warnings, s.mujoco_warnings == 1 ? "" : "s", s.mujoco_warning_text.c_str());
   if (o.strict && s.safety_violations > 0)
     throw SafetyFailure(std::to_string(s.safety_violations) + " safety violation" + (s.safety_violations == 1 ? "" : "s") +
                         " (robot-environment contact " + std::to_string(s.environment_contact.events) + ", self contact " +

@@ -54,6 +54,10 @@ std::string readInputFile(const std::string& path, const std::string& field, std
 /// Whether `text` is valid UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
 bool isValidUtf8(std::string_view text) noexcept;
 
+/// InputError when `text` (a whole file: URDF, SRDF, YAML) is not valid UTF-8, naming the line and showing
+/// the bytes there.
+void requireUtf8Text(std::string_view text, const std::string& source);
+
 /// `text` as an error message shows it: bytes that are not printable UTF-8 as \xNN, cut after `max_chars`
 /// bytes with "..." appended.
 std::string printable(std::string_view text, std::size_t max_chars = 200);

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <limits>
 #include <span>
 #include <string>
@@ -206,6 +207,9 @@ class Model {
 /// first, siblings in the order added), assigns dofs in that order, and checks the tree: one root,
 /// unique link and joint names, every parent exists, no link with two parents, no cycle, finite
 /// transforms, unit axes, valid limits and shapes. Errors are InputError naming the model's source.
+/// The most links a model may have (docs/reliability.md): self-collision pairs grow with its square.
+inline constexpr std::size_t kMaxLinks = 1024;
+
 class ModelBuilder {
  public:
   ModelBuilder(std::string name, std::string source);

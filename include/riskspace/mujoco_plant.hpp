@@ -57,6 +57,13 @@ class MujocoPlant {
 
   double time() const;
 
+  /// MuJoCo's warnings on this plant since it was built (mjData.warning: numbers of each kind added up),
+  /// and the text of the kinds that occurred, e.g. "unstable simulation (bad QACC): 3". MuJoCo resets its
+  /// state after a bad acceleration, so any warning means the run is not physical from there on. MuJoCo's
+  /// own printing of warnings to stdout is off in riskspace; these are what it would have printed.
+  long warningCount() const;
+  std::string warningText() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

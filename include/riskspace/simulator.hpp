@@ -236,6 +236,8 @@ struct SimulationSummary {
   SafetyCount environment_contact, self_contact, joint_limit;
   long safety_violations = 0;  ///< events of all three kinds
   long mujoco_contact_cycles = 0;  ///< MuJoCo: control cycles with a robot–environment contact
+  long mujoco_warnings = 0;        ///< MuJoCo: its warnings (MujocoPlant::warningCount); > 0: not physical
+  std::string mujoco_warning_text;  ///< which kinds, e.g. "unstable simulation (bad QACC): 1"
   /// MuJoCo: the computed torque is clipped at the effort limits (what the motors deliver): cycles in which
   /// it was, the largest |τ_j| applied [N m], and the largest |τ_j| asked for over τ_max,j (> 1: clipped).
   /// NaN on the kinematic plant (no torques).
