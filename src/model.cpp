@@ -15,6 +15,21 @@ namespace riskspace {
 
 const char* jointTypeName(JointType type) { return enumName(type); }
 
+double Model::reach() const {
+  std::vector<double> r(links_.size(), 0.0);
+  double most = 0.0;
+  for (size_t i = 0; i < links_.size(); ++i) {  // parents come before their children
+    const Link& l = links_[i];
+    const Joint& j = l.joint;
+    double here = j.origin.translation().norm() + j.tip.translation().norm();
+    if (j.type == JointType::Prismatic && std::isfinite(j.limits.lower) && std::isfinite(j.limits.upper))
+      here += std::max(std::abs(j.limits.lower), std::abs(j.limits.upper));
+    r[i] = (l.parent >= 0 ? r[static_cast<size_t>(l.parent)] : 0.0) + here;
+    most = std::max(most, r[i]);
+  }
+  return most;
+}
+
 int Model::linkIndex(std::string_view name) const {
   for (int i = 0; i < numLinks(); ++i)
     if (links_[static_cast<size_t>(i)].name == name) return i;
@@ -497,7 +512,16 @@ Model ModelBuilder::build() const {
       ++m.num_bodies_;
     }
   }
+  if (const std::string w = robotSizeWarning(m); !w.empty()) m.warnings_.push_back(w);
   return m;
+}
+
+std::string robotSizeWarning(const Model& m) {
+  const double reach = m.reach();
+  if (reach <= kMaxPlausibleReach) return "";
+  return "the robot reaches up to " + formatSignificant(reach, 3) +
+         " m from its base (its joint offsets added up), where industrial arms reach at most about 3.5 m: a model in "
+         "millimetres read as metres?";
 }
 
 }  // namespace riskspace

@@ -682,7 +682,7 @@ void checkIntegrable(const YamlField& root, const char* section, const char* k_k
   if (root.has(section)) {
     const YamlField s = root[section];
     if (s.isMap()) {
-      for (const char* alt : {key, "bandwidth", "bandwidth_hz", "omega"})
+      for (const char* alt : {key, stiff ? "bandwidth" : "damping_ratio", "bandwidth", "bandwidth_hz", "omega"})
         if (s.has(alt)) s[alt].failValue(s[alt].node().Scalar(), problem);
     }
   }
@@ -721,6 +721,7 @@ SimulationConfig configFromDocument(const YAML::Node& doc, const std::string& so
     }
     LoadedRobot r = sidecar.empty() ? loadRobotWithUrdf(spec) : loadRobotWithSidecar(spec, sidecar);
     c.model = std::move(r.model);
+    if (const std::string w = robotSizeWarning(c.model); !w.empty()) c.warnings.emplace_back(source, mf.line(), mf.path(), mf.asString(), w);
     c.urdf_text = std::move(r.urdf_text);
     c.urdf_source = std::move(r.urdf_source);
     if (rf.isMap()) {

@@ -161,5 +161,22 @@ TEST_F(CliReliability, ARunFolderWithNumbersBeyondTheDoubleRangeIsAnInputError) 
   }
 }
 
+TEST_F(CliReliability, ARobotInMillimetresReadAsMetresIsWarnedAbout) {
+  // A UR5e-sized arm written in millimetres: its joint offsets add up to 1 000 m.
+  const std::string urdf = path("mm.urdf");
+  std::ofstream(urdf) << "<robot name=\"mm\"><link name=\"base\"/>"
+                         "<link name=\"arm\"><collision><geometry><sphere radius=\"50\"/></geometry></collision></link>"
+                         "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/>"
+                         "<origin xyz=\"0 0 1000\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>"
+                         "</joint></robot>\n";
+  const CliRun r = run("info " + urdf);
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("the robot reaches up to 1e+03 m from its base"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a model in millimetres read as metres?"), std::string::npos) << r.out;
+  // The built-in robots are not warned about.
+  const CliRun ur = run("info ur5e");
+  EXPECT_EQ(ur.out.find("reaches up to"), std::string::npos) << ur.out;
+}
+
 }  // namespace
 }  // namespace riskspace

@@ -179,6 +179,10 @@ class Model {
   /// Things the loader skipped or approximated (mesh geometry, lone cylinders, ...).
   const std::vector<std::string>& warnings() const noexcept { return warnings_; }
 
+  /// [m] An upper bound of how far any link frame can be from the base: the largest sum of joint offsets
+  /// (origin and tip translations) along a chain from the root, prismatic travel included. A UR5e: 1.1 m.
+  double reach() const;
+
   /// Total number of collision bodies over all links.
   int numBodies() const noexcept { return num_bodies_; }
 
@@ -209,6 +213,12 @@ class Model {
 /// transforms, unit axes, valid limits and shapes. Errors are InputError naming the model's source.
 /// The most links a model may have (docs/reliability.md): self-collision pairs grow with its square.
 inline constexpr std::size_t kMaxLinks = 1024;
+
+/// Beyond this reach [m] a model is likely in the wrong unit (docs/reliability.md).
+inline constexpr double kMaxPlausibleReach = 5.0;
+/// A warning when the model reaches farther than kMaxPlausibleReach (a model in millimetres read as metres),
+/// else "". The builder adds it to Model::warnings(); a scenario warns with it (--strict: an error).
+std::string robotSizeWarning(const Model& m);
 
 class ModelBuilder {
  public:
